@@ -14,6 +14,8 @@ fn inert(ext: f64, hold: f64) -> AgentEffect {
         consumption_per_s: 0.0,
         decay_per_s: 0.0,
         cooling_per_kg_m2_s: 0.0,
+        cloud_fraction: 0.0,
+        cloud_radius_m: 0.3,
     }
 }
 

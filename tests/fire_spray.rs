@@ -63,10 +63,15 @@ fn ray_box(o: &Point3<f64>, d: &Vector3<f64>, lo: [f64; 3], hi: [f64; 3]) -> Opt
     (tmin <= tmax && face != usize::MAX).then_some((tmin, face))
 }
 
+/// A field where the agent stays where the jet strikes (no cloud): the jet's geometry alone.
 fn field(fire: &TestFire, agent: AgentKind, rays: u32) -> FireField {
     let mut model = FireModel::for_class(fire.class());
     model.spray_rays = rays;
-    FireField::new(fire, model, AgentEffect::defaults(agent, fire.class())).unwrap()
+    let effect = AgentEffect {
+        cloud_fraction: 0.0,
+        ..AgentEffect::defaults(agent, fire.class())
+    };
+    FireField::new(fire, model, effect).unwrap()
 }
 
 /// Agent on cells + lost + decayed = discharged, to 1e-9 relative, over 4 s of a spray that
@@ -298,7 +303,11 @@ fn cone_coverage_matches_monte_carlo_over_a_tray_wall() {
 #[test]
 fn spray_held_on_one_spot_puts_it_out_and_not_the_hidden_side() {
     let fire = TestFire::new(FireClass::A, 20).unwrap();
-    let mut f = FireField::with_agent(&fire, AgentKind::Powder).unwrap();
+    let mut f = field(
+        &fire,
+        AgentKind::Powder,
+        FireModel::for_class(FireClass::A).spray_rays,
+    );
     let spot = Point3::new(0.35, -0.25, 0.52);
     let behind = Point3::new(0.35, 0.25, 0.52);
     let spray = aim(Point3::new(0.35, -1.3, 0.52), spot, 8.0, 0.4);
@@ -444,4 +453,57 @@ proptest::proptest! {
         let d = f.ledger().discharged_kg;
         proptest::prop_assert!(f.conservation_residual_kg().abs() <= 1e-12 * d.max(1e-300));
     }
+}
+
+/// The powder cloud: of a jet held on one spot, half stays on the cells the jet strikes and half
+/// spreads over the cells within 3σ of them, round the crib's edge onto the top as well; no cell
+/// farther away gets any, and not a gram is created or lost.
+#[test]
+fn the_powder_cloud_spreads_round_the_edge_within_three_sigma() {
+    let fire = TestFire::new(FireClass::A, 20).unwrap();
+    let effect = AgentEffect::defaults(AgentKind::Powder, FireClass::A);
+    assert!(effect.cloud_fraction > 0.0);
+    let sigma = effect.cloud_radius_m;
+    let mut model = FireModel::for_class(FireClass::A);
+    model.spray_rays = 256;
+    let mut jet_only = field(&fire, AgentKind::Powder, 256);
+    let mut f = FireField::new(&fire, model, effect.clone()).unwrap();
+    // A narrow jet onto the top row of the −y face, 0.1 m below the top edge.
+    let spot = Point3::new(0.35, -0.25, 0.71);
+    let spray = aim(Point3::new(0.35, -1.3, 0.71), spot, 2.0, 0.4);
+    for _ in 0..100 {
+        jet_only.deposit(&fire, &spray, 1e-3).unwrap();
+        f.deposit(&fire, &spray, 1e-3).unwrap();
+    }
+    let struck: Vec<usize> = (0..fire.cell_count())
+        .filter(|&i| jet_only.cell(i).agent_kg > 0.0)
+        .collect();
+    let jet_total: f64 = struck.iter().map(|&i| jet_only.cell(i).agent_kg).sum();
+    let total: f64 = (0..fire.cell_count()).map(|i| f.cell(i).agent_kg).sum();
+    assert!(
+        (total - jet_total).abs() < 1e-12 * jet_total.max(1.0),
+        "{total} vs {jet_total}"
+    );
+    let mut on_top = 0.0;
+    for (i, cell) in fire.cells().iter().enumerate() {
+        let kg = f.cell(i).agent_kg;
+        let nearest = struck
+            .iter()
+            .map(|&j| (fire.cells()[j].centre - cell.centre).norm())
+            .fold(f64::INFINITY, f64::min);
+        // (Cells at 3σ to round-off may go either way.)
+        if nearest > 3.0 * sigma + 1e-6 {
+            assert_eq!(kg, 0.0, "cell {i} {nearest:.2} m away got {kg} kg");
+        } else if nearest < 3.0 * sigma - 1e-6 {
+            assert!(kg > 0.0, "cell {i} {nearest:.2} m away got nothing");
+        }
+        if cell.surface == SurfaceKind::CribTop {
+            on_top += kg;
+        }
+    }
+    // What the struck cells keep: their own jet share less what leaves, plus the cloud back.
+    let kept: f64 = struck.iter().map(|&i| f.cell(i).agent_kg).sum();
+    assert!(kept > (1.0 - effect.cloud_fraction) * jet_total);
+    assert!(kept < jet_total);
+    assert!(on_top > 0.05 * jet_total, "top got {on_top} of {jet_total}");
 }

@@ -91,6 +91,13 @@ calibration! {
         pub decay_per_s: f64,
         /// Extra cooling rate of an out cell per unit areal density (1/s per kg/m²).
         pub cooling_per_kg_m2_s: f64,
+        /// Share of the agent striking the fuel that does not stay where it strikes but
+        /// disperses as a cloud (powder rebounding off the sticks, spray splashing, CO₂ gas)
+        /// and settles over the fuel surfaces nearby, on faces the jet does not see as well.
+        pub cloud_fraction: f64,
+        /// Spread of that cloud: its share on a cell falls off as exp(−d²/2σ²) with the
+        /// distance d from where the jet struck, up to 3σ (m).
+        pub cloud_radius_m: f64,
     }
 }
 
@@ -107,12 +114,22 @@ impl AgentEffect {
             (AgentKind::Co2, FireClass::A) => (1.50, 1.00, 2.0, 0.5, 0.05),
             (AgentKind::Co2, FireClass::B) => (0.30, 0.20, 1.0, 0.5, 0.02),
         };
+        // The cloud: powder and CO₂ disperse widely, foam and water mostly stay where they
+        // strike (some splash). Per agent, not per class: it is how the agent leaves the jet.
+        let (cloud_fraction, cloud_radius_m) = match agent {
+            AgentKind::Powder => (0.5, 0.3),
+            AgentKind::Foam => (0.1, 0.1),
+            AgentKind::Water => (0.1, 0.1),
+            AgentKind::Co2 => (0.8, 0.4),
+        };
         AgentEffect {
             extinguish_kg_m2: ext,
             hold_kg_m2: hold,
             consumption_per_s: cons,
             decay_per_s: decay,
             cooling_per_kg_m2_s: cool,
+            cloud_fraction,
+            cloud_radius_m,
         }
     }
 
@@ -163,6 +180,20 @@ impl AgentEffect {
             0.0,
             false,
             "a finite rate >= 0 1/s per kg/m²",
+        )?;
+        if !(0.0..=1.0).contains(&self.cloud_fraction) {
+            return Err(FireError::InvalidParameter {
+                field: "agent.cloud_fraction",
+                value: self.cloud_fraction,
+                expected: "a share in [0, 1]",
+            });
+        }
+        check_min(
+            "agent.cloud_radius_m",
+            self.cloud_radius_m,
+            0.0,
+            true,
+            "a finite length > 0 m",
         )?;
         Ok(())
     }

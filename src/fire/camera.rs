@@ -280,7 +280,7 @@ pub struct HotSpotOptions {
 impl Default for HotSpotOptions {
     fn default() -> Self {
         HotSpotOptions {
-            threshold_k: 500.0,
+            threshold_k: 350.0,
             min_pixels: 1,
             connectivity: Connectivity::Eight,
         }

@@ -121,6 +121,38 @@ pub struct FireField {
     extinctions: u64,
     reignitions: u64,
     transitions: Vec<(u32, bool)>,
+    /// Where the cloud from a strike on cell i settles: (cell, share), shares summing to 1.
+    cloud: Vec<Vec<(u32, f64)>>,
+}
+
+/// For each cell, the cells within 3σ of its centre with their shares of a cloud raised
+/// there: ∝ area · exp(−d²/2σ²). Empty when the agent raises no cloud.
+fn cloud_kernel(fire: &TestFire, effect: &AgentEffect) -> Vec<Vec<(u32, f64)>> {
+    let cells = fire.cells();
+    if effect.cloud_fraction <= 0.0 {
+        return vec![Vec::new(); cells.len()];
+    }
+    let sigma = effect.cloud_radius_m;
+    let cutoff2 = 9.0 * sigma * sigma;
+    cells
+        .iter()
+        .map(|from| {
+            let mut row: Vec<(u32, f64)> = cells
+                .iter()
+                .enumerate()
+                .filter_map(|(j, to)| {
+                    let d2 = (to.centre - from.centre).norm_squared();
+                    (d2 <= cutoff2)
+                        .then(|| (j as u32, to.area_m2 * (-d2 / (2.0 * sigma * sigma)).exp()))
+                })
+                .collect();
+            let total: f64 = row.iter().map(|(_, w)| w).sum();
+            for (_, w) in &mut row {
+                *w /= total;
+            }
+            row
+        })
+        .collect()
 }
 
 impl FireField {
@@ -163,6 +195,7 @@ impl FireField {
         effect.validate()?;
         let n = fire.cell_count();
         let ambient = model.ambient_k;
+        let cloud = cloud_kernel(fire, &effect);
         Ok(FireField {
             fire_label: fire.label(),
             n_cells: n,
@@ -187,6 +220,7 @@ impl FireField {
             extinctions: 0,
             reignitions: 0,
             transitions: Vec::new(),
+            cloud,
             model,
         })
     }
@@ -439,6 +473,19 @@ impl FireField {
             self.wake(i);
         }
         self.agent_kg[i] += kg;
+    }
+
+    /// Books `kg` of agent striking cell `i`: the cloud share spread over the cells around
+    /// it, the rest on the cell itself.
+    pub(crate) fn strike(&mut self, i: usize, kg: f64) {
+        let dispersed = kg * self.effect.cloud_fraction;
+        if dispersed > 0.0 {
+            for k in 0..self.cloud[i].len() {
+                let (j, share) = self.cloud[i][k];
+                self.add_agent(j as usize, dispersed * share);
+            }
+        }
+        self.add_agent(i, kg - dispersed);
     }
 
     pub(crate) fn ledger_mut(&mut self) -> &mut AgentLedger {

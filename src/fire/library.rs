@@ -500,3 +500,17 @@ pub enum SurfaceKind {
     /// Liquid surface of a tray.
     Liquid,
 }
+
+impl SurfaceKind {
+    /// Short name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            SurfaceKind::CribTop => "top",
+            SurfaceKind::CribPlusX => "+x end",
+            SurfaceKind::CribMinusX => "-x end",
+            SurfaceKind::CribPlusY => "+y side",
+            SurfaceKind::CribMinusY => "-y side",
+            SurfaceKind::Liquid => "liquid",
+        }
+    }
+}

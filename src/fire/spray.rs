@@ -6,8 +6,10 @@
 //! (a spherical-Fibonacci pattern on the cone's cap: stratified in cos θ, golden-angle in φ),
 //! whose offsets follow a 2-D low-discrepancy (R2) sequence from call to call, so the pattern
 //! never repeats and the time average converges quickly. Each ray's share lands on the first
-//! thing it hits: a burning cell (kept on the cell), a part that does not burn (lost,
-//! structure), the ground (lost, ground), or nothing within range (lost, range).
+//! thing it hits: a burning cell (kept on the fuel), a part that does not burn (lost,
+//! structure), the ground (lost, ground), or nothing within range (lost, range). Of what
+//! strikes a cell, the agent's `cloud_fraction` disperses over the cells around the strike
+//! (`cloud_radius_m`, faces round the corner included) and the rest stays on the cell.
 
 use nalgebra::{Point3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
@@ -188,10 +190,7 @@ impl FireField {
         for dir in spray.directions(n, k) {
             match fire.cast_ray(&spray.origin, &dir, spray.range_m) {
                 Some(hit) => match hit.target {
-                    HitTarget::Cell(c) => {
-                        self.add_agent(c, per_ray);
-                        hit_cells.push(c as u32);
-                    }
+                    HitTarget::Cell(c) => hit_cells.push(c as u32),
                     HitTarget::Part(_) => n_structure += 1,
                     HitTarget::Ground => n_ground += 1,
                 },
@@ -200,10 +199,14 @@ impl FireField {
         }
         report.rays_on_cells = hit_cells.len() as u32;
         report.on_cells_kg = per_ray * hit_cells.len() as f64;
+        // Strikes per cell in cell order, so that the sums do not depend on the ray order.
+        hit_cells.sort_unstable();
+        for run in hit_cells.chunk_by(|a, b| a == b) {
+            self.strike(run[0] as usize, per_ray * run.len() as f64);
+        }
         report.lost_ground_kg = per_ray * n_ground as f64;
         report.lost_structure_kg = per_ray * n_structure as f64;
         report.lost_range_kg = per_ray * n_range as f64;
-        hit_cells.sort_unstable();
         hit_cells.dedup();
         report.cells_hit = hit_cells.len() as u32;
         let ledger = self.ledger_mut();
