@@ -293,6 +293,8 @@ fn gravity_torque_alone_holds_static_poses() {
         Vector4::new(-1.2, 0.8, -0.3, -0.8),
         Vector4::new(2.5, 1.9, -0.2, -1.3),
         Vector4::new(1.0, 0.4, -1.2, -0.2),
+        Vector4::new(0.5, 1.3, 0.0, -1.1),
+        Vector4::new(-0.6, 1.7, 0.15, -1.4),
     ];
     let mut tested = 0;
     for q0 in candidates {

@@ -250,7 +250,7 @@
     </visual>
   </link>
   <joint name="joint_nozzle" type="fixed">
-    <origin xyz="0.080 0 0.100" rpy="0 0 0"/>
+    <origin xyz="0.080 0 0.100" rpy="0 0.7854 0"/>
     <parent link="link_5"/>
     <child link="nozzle"/>
   </joint>

@@ -190,6 +190,20 @@ impl RobotModel {
         Isometry3::from_parts(Translation3::from(p), rotation)
     }
 
+    /// How far the spray axis points below link 5's own direction (rad): the nozzle's mount
+    /// pitch in the URDF. The spray points `θ4 = tilt − pitch` for a spray `pitch` below the
+    /// outward horizontal, so the arm sprays pitches in [tilt − θ4max, tilt − θ4min].
+    pub fn spray_tilt(&self) -> f64 {
+        let axis = self.nozzle_mount.rotation * Vector3::x();
+        (-axis.z).atan2(axis.x)
+    }
+
+    /// θ4 for a spray `pitch` (rad) below the outward horizontal (> π/2: back towards the
+    /// turret).
+    pub fn theta4_for_spray_pitch(&self, pitch: f64) -> f64 {
+        self.spray_tilt() - pitch
+    }
+
     /// r_min and r_max: the shoulder-to-wrist span allowed by ψ's limits.
     pub fn reach(&self) -> (f64, f64) {
         (

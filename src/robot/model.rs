@@ -204,6 +204,14 @@ impl RobotModel {
         let limits = derive_limits(&arm, &check)?;
         let arm_bodies = arm_inertias(&urdf, &tree, &check)?;
         let nozzle_mount = pose_of(&arm.nozzle.origin);
+        let axis = nozzle_mount.rotation * Vector3::x();
+        if axis.y.abs() > 1e-9 {
+            return Err(check.joint_err(
+                &arm.nozzle.name,
+                "the spray axis (the nozzle frame's +x) must lie in the arm plane: \
+                 its origin rpy may only pitch it",
+            ));
+        }
         let chassis = chassis_geometry(&urdf, &tree, &arm, &check)?;
         let camera_mount = tree.fixed_pose_from_root(CAMERA_LINK);
         Ok(Self {
