@@ -78,6 +78,10 @@ pub struct Agent {
     pub remaining_kg: f64,
     pub on_fire_kg: f64,
     pub lost_kg: f64,
+    /// The lost agent by where it went: ground, structure (stand, tray wall), out of range.
+    pub lost_ground_kg: f64,
+    pub lost_structure_kg: f64,
+    pub lost_range_kg: f64,
     pub decayed_kg: f64,
 }
 
@@ -92,6 +96,8 @@ pub struct Flames {
     pub remaining: usize,
     pub burning_cells: usize,
     pub cells: usize,
+    /// Per burning surface: where the fire survived Stage I and the end.
+    pub by_surface: Vec<crate::mission::SurfaceTally>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -183,6 +189,9 @@ impl Report {
                 remaining_kg: (charge - o.agent_used_kg).max(0.0),
                 on_fire_kg: ledger.discharged_kg - ledger.lost_kg() - ledger.decayed_kg,
                 lost_kg: ledger.lost_kg(),
+                lost_ground_kg: ledger.lost_ground_kg,
+                lost_structure_kg: ledger.lost_structure_kg,
+                lost_range_kg: ledger.lost_range_kg,
                 decayed_kg: ledger.decayed_kg,
             },
             flames: Flames {
@@ -192,6 +201,7 @@ impl Report {
                 unreachable_stage2: o.unreachable_flames,
                 remaining: o.flames_remaining,
                 burning_cells: o.burning_cells_end,
+                by_surface: o.surfaces.clone(),
                 cells: o.cells,
             },
             hold: Hold {
@@ -315,6 +325,23 @@ impl Report {
             "flames: Stage II camera found {}, attacked {}, {} remain ({} of {} cells burning)",
             f.detected_stage2, f.attacked_stage2, f.remaining, f.burning_cells, f.cells
         );
+        if f.by_surface.len() > 1 {
+            let faces: Vec<String> = f
+                .by_surface
+                .iter()
+                .map(|s| {
+                    format!(
+                        "{} {}/{}→{}",
+                        s.surface, s.burning_after_stage1, s.cells, s.burning_end
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "  burning after Stage I → at the end: {}",
+                faces.join(", ")
+            );
+        }
         let h = &self.hold;
         let _ = writeln!(
             out,

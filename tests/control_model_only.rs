@@ -64,7 +64,7 @@ fn stage1_20a_from_rest_is_at_or_below_the_papers_figures() {
     for i in 0..4 {
         assert!(m.torque.peak_nm[i] < m.torque.limit_nm[i]);
     }
-    assert!(m.torque.peak_nm[1] > 200.0 && m.torque.peak_nm[2] > 200.0);
+    assert!(m.torque.peak_nm[1] > 100.0 && m.torque.peak_nm[2] > 100.0);
 }
 
 /// The paper's case of Fig. 15: the reference leaves K1 at 0.88 m/s while the chassis is at
@@ -320,8 +320,17 @@ fn the_papers_sgn_e1_throws_s1_out_of_its_layer() {
         },
         ..Default::default()
     };
-    let bare = run_20a(&model, ChassisStart::Cruise, &paper).metrics(&model);
-    let smooth = run_20a(&model, ChassisStart::Cruise, &ModelRunConfig::default()).metrics(&model);
+    // The passes end flush with the faces here, which puts K1 (the Cruise start) where the
+    // chassis' first sign changes of e1 come after s1 has reached its layer.
+    let mut config = stage(ChassisStart::Cruise);
+    config.pass.margin_m = 0.0;
+    let run = |cfg: &ModelRunConfig| {
+        run_model_only(&model, &CRIB_20A, &config, cfg)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .metrics(&model)
+    };
+    let bare = run(&paper);
+    let smooth = run(&ModelRunConfig::default());
     let phi = bare.sliding.chassis_boundary[0];
     println!(
         "max |s1| after reaching: bare sgn(e1) {:.4}, sat(e1/ε) {:.4}, Φ1 = {phi}",

@@ -81,12 +81,11 @@ fn too_little_charge_fails_with_agent_exhausted() {
 
 #[test]
 fn a_fire_the_arm_cannot_do_is_refused_before_any_simulation() {
-    // A 34B tray (1.17 m across) at the crib's pass settings asks joint B for more than its
-    // rated speed: the pre-run check names the phase and the point.
+    // An 89A crib (8.9 m, ISO 11601) at the paper's speeds: the blend into the first pass asks
+    // joint B for more than its rated speed; the pre-run check names the phase and the point.
     let dir = tempfile::tempdir().unwrap();
-    let path = variant(dir.path(), "tray.toml", |t| {
-        t.replace("class = \"A\"", "class = \"B\"")
-            .replace("rating = 20", "rating = 34")
+    let path = variant(dir.path(), "long.toml", |t| {
+        t.replace("rating = 20", "rating = 89")
     });
     let report = dir.path().join("r.json");
     let out = firetwin(&[

@@ -68,13 +68,15 @@ fn passes_run_along_the_faces_at_the_nozzle_speed() {
     let faces = [2.0, 0.5, 2.0, 0.5];
     // Face i from this corner, in the direction of travel.
     let corners = [[-1.0, -0.25], [1.0, -0.25], [1.0, 0.25], [-1.0, 0.25]];
+    let m = cfg.margin_m;
     for ((pass, face), corner) in plan.passes.iter().zip(faces).zip(corners) {
-        assert!((pass.duration() - face / cfg.speed_mps).abs() < 1e-12);
+        let length = face + 2.0 * m;
+        assert!((pass.duration() - length / cfg.speed_mps).abs() < 1e-12);
         let (a, b) = (pass.target(pass.t_start), pass.target(pass.t_end()));
-        assert!(((b.p - a.p).norm() - face).abs() < 1e-12);
-        let dir = (b.p - a.p) / face;
+        assert!(((b.p - a.p).norm() - length).abs() < 1e-12);
+        let dir = (b.p - a.p) / length;
         let inward = Vector3::new(-dir.y, dir.x, 0.0);
-        for (target, along) in [(a, 0.0), (b, face)] {
+        for (target, along) in [(a, -m), (b, face + m)] {
             assert!((target.v - cfg.speed_mps * dir).norm() < 1e-12);
             assert!((target.p.z - cfg.height_m).abs() < 1e-12);
             let rel = target.p - Vector3::new(corner[0], corner[1], target.p.z);
@@ -292,10 +294,12 @@ fn an_unreachable_pass_names_the_point() {
         u.name.contains("t = ") && msg.contains("out of reach"),
         "{msg}"
     );
-    // The named point is the start of side 1's pass: the face's corner, inset, at the height.
-    assert!((u.x + 2.75).abs() < 1e-9, "{msg}");
+    // The named point is the start of side 1's pass: the face's corner less the margin,
+    // inset, at the height.
+    let pass = PassConfig::default();
+    assert!((u.x + 2.75 + pass.margin_m).abs() < 1e-9, "{msg}");
     assert!(
-        (u.y - (-0.25 + 0.5)).abs() < 1e-9 && (u.z - 1.1).abs() < 1e-9,
+        (u.y - (-0.25 + pass.inset_m)).abs() < 1e-9 && (u.z - pass.height_m).abs() < 1e-9,
         "{msg}"
     );
 }
@@ -386,9 +390,22 @@ fn a_tray_plans_when_the_arm_can_reach_it() {
 }
 
 #[test]
-fn every_class_a_crib_plans_with_the_defaults() {
+fn every_class_a_crib_from_13a_plans_with_the_defaults() {
     let model = model();
-    for rating in [5u32, 8, 13, 21, 27, 34, 43, 55] {
+    // 5A's and 8A's sides are too short for a 1.4 m/s pass that runs 0.2 m beyond each end of
+    // the long face, and its two blends, before the next K: refused, naming the overlap.
+    for rating in [5u32, 8] {
+        let crib = Footprint::Rectangle {
+            half_x: 0.05 * rating as f64,
+            half_y: 0.25,
+        };
+        let err = Stage1Plan::new(&model, &crib, &Stage1Config::default()).unwrap_err();
+        assert!(
+            matches!(err, PlanError::PassOverlap { .. }),
+            "{rating}A: {err}"
+        );
+    }
+    for rating in [13u32, 21, 27, 34, 43, 55] {
         // n A: 0.5 m wide, n × 0.1 m long.
         let crib = Footprint::Rectangle {
             half_x: 0.05 * rating as f64,

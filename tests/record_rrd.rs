@@ -14,6 +14,12 @@ fn every_shipped_scenario_records_a_verified_recording_that_matches_its_report()
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| !p.to_string_lossy().ends_with(".expect.toml"))
+        // Scenarios the robot cannot do are refused before any recording starts.
+        .filter(|p| {
+            let expect = p.with_extension("expect.toml");
+            !std::fs::read_to_string(expect).is_ok_and(|t| t.contains("verdict = \"refused\""))
+        })
         .collect();
     scenarios.sort();
     assert!(!scenarios.is_empty());

@@ -1,9 +1,9 @@
 //! Pointing the nozzle at a world point from a chassis at rest: the pose used for the top
 //! spray at K5 and for each flame of Stage II.
 //!
-//! The nozzle sprays along link 5, which this arm can only pitch downwards and outwards
-//! (θ4 ∈ [−90°, 0°]), and it cannot bring P within about 1.3 m of the turret axis at spraying
-//! heights. So a point close to the chassis can only be hit from farther along the path, and
+//! The nozzle sprays in the arm's vertical plane, at θ4 plus the mount's tilt (45°: from 45°
+//! below the outward horizontal to 45° below the inward one), and the arm cannot bring P
+//! within about 1.3 m of the turret axis at spraying heights. So a point close to the chassis can only be hit from farther along the path, and
 //! some points cannot be hit exactly at all: the search prefers an exact aim at the preferred
 //! distance, then other distances and pitches, then aim points moved outwards along the arm's
 //! radial direction (the cone still covers the target while the shift is less than the cone's
@@ -28,8 +28,11 @@ pub struct Aim {
     pub distance_m: f64,
 }
 
-/// Pitches tried, degrees below the horizontal, steepest first.
-const PITCHES_DEG: [f64; 8] = [85.0, 80.0, 75.0, 70.0, 60.0, 50.0, 40.0, 30.0];
+/// Spray pitches tried, degrees below the outward horizontal (past 90°: back towards the
+/// chassis), steepest first; those the nozzle's mount cannot do fail in IK.
+const PITCHES_DEG: [f64; 12] = [
+    85.0, 80.0, 75.0, 70.0, 60.0, 50.0, 40.0, 30.0, 95.0, 105.0, 115.0, 125.0,
+];
 /// Radial shifts of the aim point tried, metres.
 const SHIFTS_M: [f64; 9] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6];
 
@@ -91,7 +94,7 @@ pub fn aim_at(
                     continue;
                 }
                 let p = Vector3::new(ux * r_p, uy * r_p, local.z + dist * pitch.sin());
-                let Ok(q) = model.ik(&p, pitch) else {
+                let Ok(q) = model.ik(&p, pitch - model.spray_tilt()) else {
                     continue;
                 };
                 let (nozzle, axis) = nozzle_world(model, chassis, &q);

@@ -127,6 +127,8 @@ pub struct Outcome {
     /// Flame clusters still burning at the end (truth, not the camera).
     pub flames_remaining: usize,
     pub burning_cells_end: usize,
+    /// Burning cells per surface after Stage I (with the top spray) and at the end.
+    pub surfaces: Vec<SurfaceTally>,
     pub stops: Vec<SprayStop>,
     pub unreachable_flames: usize,
     pub hold_s: f64,
@@ -136,6 +138,32 @@ pub struct Outcome {
     pub sim_s: f64,
     pub ledger: crate::fire::AgentLedger,
     pub samples: Vec<Sample>,
+}
+
+/// One burning surface's cells: how many, and how many still burn after Stage I and at the end.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct SurfaceTally {
+    pub surface: &'static str,
+    pub cells: usize,
+    pub burning_after_stage1: usize,
+    pub burning_end: usize,
+}
+
+/// Counts cells and burning cells per surface, in the fire's surface order.
+fn count_by_surface(fire: &TestFire, field: &FireField) -> Vec<(&'static str, usize, usize)> {
+    let mut tally: Vec<(&'static str, usize, usize)> = Vec::new();
+    for (i, cell) in fire.cells().iter().enumerate() {
+        let name = cell.surface.name();
+        let burning = usize::from(field.cell(i).phase.is_burning());
+        match tally.iter_mut().find(|t| t.0 == name) {
+            Some(t) => {
+                t.1 += 1;
+                t.2 += burning;
+            }
+            None => tally.push((name, 1, burning)),
+        }
+    }
+    tally
 }
 
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
@@ -269,7 +297,9 @@ impl Mission {
             top.q,
             sp.blend_s,
             sp.top_spray_s,
-        );
+        )
+        .arriving(stage1.chassis.clone(), stage1.k[4].t)
+        .without_return();
         let run_config = ModelRunConfig {
             control_period_s: t.control_period_s,
             arm_smc: scenario.arm.smc,
@@ -538,6 +568,21 @@ impl<'a, P: Plant> Runner<'a, P> {
         }
     }
 
+    /// A thermal frame from where the chassis is now: the flames it shows.
+    fn look(&mut self) -> Vec<Flame> {
+        let m = self.m;
+        let Some(pose) = m.camera_pose(&self.chassis_motion()) else {
+            return Vec::new();
+        };
+        let image = self
+            .camera
+            .capture(&m.fire, &self.field, &pose)
+            .expect("camera on a validated fire");
+        let flames = detect_flames(&image, &m.fire, &m.scenario.stage2.detection);
+        self.observer.camera(self.t, &image, &flames);
+        flames
+    }
+
     fn chassis_motion(&self) -> ChassisMotion {
         let c = self.plant.sense().chassis;
         ChassisMotion {
@@ -575,24 +620,14 @@ impl<'a, P: Plant> Runner<'a, P> {
                 .stage(self.t, Stage::TopSpray, "K5: spraying the top (point A)");
             alive = self.segment(Segment::Spray(&m.top_spray));
         }
+        self.update_fire();
+        let after_stage1 = count_by_surface(&m.fire, &self.field);
         let mut stops = Vec::new();
         let mut unreachable = 0;
         let mut detected = 0;
         if alive {
             self.update_fire();
-            let here = self.chassis_motion();
-            let flames = match m.camera_pose(&here) {
-                Some(pose) => {
-                    let image = self
-                        .camera
-                        .capture(&m.fire, &self.field, &pose)
-                        .expect("camera on a validated fire");
-                    let flames = detect_flames(&image, &m.fire, &m.scenario.stage2.detection);
-                    self.observer.camera(self.t, &image, &flames);
-                    flames
-                }
-                None => Vec::new(),
-            };
+            let flames = self.look();
             detected = flames.len();
             let sp = &m.scenario.spray;
             let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
@@ -621,6 +656,9 @@ impl<'a, P: Plant> Runner<'a, P> {
             );
             let mut s_now = self.last_reference.s;
             let path_cfg = &m.stage1.config.chassis;
+            // Between stops the arm holds its last aimed pose: the drives are short, and a
+            // return to the carry pose and back would cost two blends per flame.
+            let mut q_arm = m.top_spray.q_aim;
             for stop in &planned {
                 if !alive {
                     break;
@@ -631,6 +669,7 @@ impl<'a, P: Plant> Runner<'a, P> {
                     stop.s,
                     path_cfg.speed_mps,
                     path_cfg.max_accel_mps2,
+                    q_arm,
                 );
                 alive = self.segment(Segment::Drive(&drive));
                 if !alive {
@@ -647,11 +686,13 @@ impl<'a, P: Plant> Runner<'a, P> {
                     Stage::StageII,
                     chassis,
                     stop.flame,
-                    m.stage1.q_carry,
+                    q_arm,
                     stop.aim.q,
                     sp.blend_s,
                     m.scenario.stage2.dwell_s,
-                );
+                )
+                .without_return();
+                q_arm = stop.aim.q;
                 alive = self.segment(Segment::Spray(&spray));
                 s_now = stop.s;
             }
@@ -664,6 +705,16 @@ impl<'a, P: Plant> Runner<'a, P> {
         let t_end = self.t;
         let ending = self.ending.unwrap_or(Ending::Completed);
         let burning_cells_end = self.field.burning_count();
+        let surfaces = count_by_surface(&m.fire, &self.field)
+            .into_iter()
+            .zip(after_stage1)
+            .map(|((surface, cells, end), (_, _, stage1))| SurfaceTally {
+                surface,
+                cells,
+                burning_after_stage1: stage1,
+                burning_end: end,
+            })
+            .collect();
         let flames_remaining = self
             .field
             .burning_clusters(&m.fire)
@@ -700,6 +751,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             flames_detected_stage2: detected,
             flames_remaining,
             burning_cells_end,
+            surfaces,
             stops,
             unreachable_flames: unreachable,
             hold_s,

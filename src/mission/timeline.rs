@@ -39,16 +39,22 @@ pub struct Reference {
     pub valve_open: bool,
 }
 
-/// The arm moves from `from` to an aimed pose, holds it with the valve open, and returns.
+/// The arm moves from `from` to an aimed pose, holds it with the valve open, and, if asked,
+/// returns to `from`.
 #[derive(Debug, Clone)]
 pub struct AimedSpray {
     pub stage: Stage,
-    /// The chassis reference, at rest.
+    /// The chassis reference where the spray is aimed from, at rest.
     pub chassis: ChassisReference,
+    /// If the chassis is still coming to rest there: its trajectory and the trajectory's time
+    /// at this segment's start. The arm blends while it arrives.
+    pub arriving: Option<(ChassisTrajectory, f64)>,
     pub target: Point3<f64>,
     pub q_aim: Vector4<f64>,
     pub blend_s: f64,
     pub spray_s: f64,
+    /// Whether the arm goes back to `from` after the spray (not after the last one).
+    pub returns: bool,
     to_aim: Quintic,
     back: Quintic,
 }
@@ -73,30 +79,55 @@ impl AimedSpray {
                 w_dot: 0.0,
                 ..chassis
             },
+            arriving: None,
             target,
             q_aim,
             blend_s,
             spray_s,
+            returns: true,
             to_aim: Quintic::new(0.0, blend_s, &from, &aim),
             back: Quintic::new(blend_s + spray_s, 2.0 * blend_s + spray_s, &aim, &from),
         }
     }
 
+    /// The same spray while the chassis still runs `trajectory` from its time `t0` to rest at
+    /// [`Self::chassis`]; the segment lasts at least until the chassis stops.
+    pub fn arriving(mut self, trajectory: ChassisTrajectory, t0: f64) -> Self {
+        self.arriving = Some((trajectory, t0));
+        self
+    }
+
+    /// The same spray without the return to the carry pose.
+    pub fn without_return(mut self) -> Self {
+        self.returns = false;
+        self
+    }
+
     fn duration(&self) -> f64 {
-        2.0 * self.blend_s + self.spray_s
+        let own = self.blend_s + self.spray_s + if self.returns { self.blend_s } else { 0.0 };
+        match &self.arriving {
+            Some((trajectory, t0)) => own.max(trajectory.duration() - t0),
+            None => own,
+        }
     }
 
     fn at(&self, t: f64) -> Reference {
         let spraying = t >= self.blend_s && t < self.blend_s + self.spray_s;
         let joint = if t < self.blend_s {
             self.to_aim.at(t)
-        } else if spraying {
-            JointReference::hold(self.q_aim)
+        } else if spraying || !self.returns {
+            JointReference::hold(self.to_aim.at(self.blend_s).q)
         } else {
             self.back.at(t)
         };
+        let chassis = match &self.arriving {
+            Some((trajectory, t0)) if t0 + t < trajectory.duration() => {
+                trajectory.reference(t0 + t)
+            }
+            _ => self.chassis,
+        };
         Reference {
-            chassis: ChassisReference { t, ..self.chassis },
+            chassis: ChassisReference { t, ..chassis },
             arm: ArmSample {
                 phase: ArmPhase::Carry,
                 joint,
@@ -107,17 +138,24 @@ impl AimedSpray {
     }
 }
 
-/// A rest-to-rest drive along the path with the arm in its carry pose.
+/// A rest-to-rest drive along the path with the arm held in one pose.
 #[derive(Debug, Clone)]
 pub struct Drive {
     pub trajectory: ChassisTrajectory,
-    pub q_carry: Vector4<f64>,
+    pub q_hold: Vector4<f64>,
 }
 
 impl Drive {
     /// From arc length `s_from` to `s_to` (> s_from) at up to `speed`, with sin² ramps of
-    /// peak `max_accel`; a short hop never reaches `speed`.
-    pub fn new(stage1: &Stage1Plan, s_from: f64, s_to: f64, speed: f64, max_accel: f64) -> Self {
+    /// peak `max_accel`; a short hop never reaches `speed`. The arm holds `q_hold`.
+    pub fn new(
+        stage1: &Stage1Plan,
+        s_from: f64,
+        s_to: f64,
+        speed: f64,
+        max_accel: f64,
+        q_hold: Vector4<f64>,
+    ) -> Self {
         let distance = (s_to - s_from).max(0.0);
         // A sin² ramp to speed v covers v²/a, so two of them cover 2v²/a.
         let v = speed.min((0.5 * max_accel * distance).sqrt()).max(1e-6);
@@ -134,7 +172,7 @@ impl Drive {
                 profile,
                 s_start: s_from,
             },
-            q_carry: stage1.q_carry,
+            q_hold,
         }
     }
 
@@ -143,7 +181,7 @@ impl Drive {
             chassis: self.trajectory.reference(t),
             arm: ArmSample {
                 phase: ArmPhase::Carry,
-                joint: JointReference::hold(self.q_carry),
+                joint: JointReference::hold(self.q_hold),
                 nozzle_target: None,
             },
             valve_open: false,
@@ -170,7 +208,8 @@ impl Segment<'_> {
 
     pub fn duration(&self) -> f64 {
         match self {
-            Segment::StageI(plan) => plan.duration(),
+            // Stage I's segment ends at K5; the top spray covers the stop after it.
+            Segment::StageI(plan) => plan.k[4].t,
             Segment::Spray(s) => s.duration(),
             Segment::Drive(d) => d.trajectory.duration(),
         }

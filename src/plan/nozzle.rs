@@ -1,22 +1,24 @@
 //! Trajectory I: the nozzle's pass over the fire during one side, a path fixed in the world
 //! run at constant nozzle speed (paper: 1.4 m/s).
 //!
-//! # Geometry, and why the pass runs above the crib
+//! # Geometry, and why the pass reaches over the crib
 //!
 //! The pass of side i follows that side's face of the footprint, offset horizontally by
 //! `inset_m` towards the inside of the footprint, at `height_m` above the ground, with the
-//! nozzle pitched `pitch_deg` below the horizontal; it starts `margin_m` before the face and
-//! ends `margin_m` after it (for a tray: the rim arc of that side, at radius r − inset).
+//! spray pitched `pitch_deg` below the outward horizontal; it starts `margin_m` before the face
+//! and ends `margin_m` after it (for a tray: the rim arc of that side, at radius r − inset).
 //!
-//! The spray axis of this 4-DOF arm always points radially away from the turret axis (there
-//! is no wrist yaw), and with a2 = 1.0 m, a3 = 1.7 m and θ2 ≤ 135° the nozzle cannot come
-//! closer than about 1.3 m to the turret axis (`firetwin inspect` shows the workspace). At the
-//! standoff the paper's timing implies (0.86 m, see [`super::ChassisPathConfig`]) the nozzle
-//! therefore cannot be between the chassis and the near face: it reaches over the crib. The
-//! default pass runs 0.5 m inside the near face (over the far edge of a 0.5 m wide crib),
-//! 1.1 m above the ground (0.29 m above a 20A crib's top) and sprays 80° downwards, i.e.
-//! nearly straight down onto the fuel. These three numbers are design assumptions of this
-//! module; the reachability check of [`super::Stage1Plan`] refuses values the arm cannot do.
+//! This 4-DOF arm has no wrist yaw: the spray axis lies in the arm's vertical plane, and with
+//! a2 = 1.0 m, a3 = 1.7 m and θ2 ≤ 135° the nozzle cannot come closer than about 1.3 m to the
+//! turret axis (`firetwin inspect` shows the workspace). At the standoff the paper's timing
+//! implies (0.86 m, see [`super::ChassisPathConfig`]) the nozzle therefore cannot be between
+//! the chassis and the near face. The nozzle is mounted 45° below link 5 (the URDF's
+//! `joint_nozzle`), so it can spray back towards the chassis: the default pass runs 0.35 m
+//! beyond the far face of a 0.5 m crib, 0.29 m above its top, and sprays 125° (35° back from
+//! vertical) onto the far face and the top. Side 1 sprays the +y face, side 3 the −y face; the
+//! end faces get the passes' ends (`margin_m`) and the powder's cloud. These numbers are
+//! design assumptions (`docs/assumptions.md`); the reachability check of
+//! [`super::Stage1Plan`] refuses values the arm cannot do.
 
 use std::f64::consts::FRAC_PI_4;
 
@@ -38,10 +40,15 @@ pub struct PassConfig {
     /// Horizontal offset of the pass from the face, towards the inside of the footprint
     /// (negative: outside the face).
     pub inset_m: f64,
-    /// Nozzle pitch below the horizontal during the pass (θ4 = −pitch), degrees.
+    /// Spray pitch during the pass, degrees below the outward horizontal (past 90°: back
+    /// towards the chassis); θ4 = spray tilt − pitch (see `RobotModel::spray_tilt`).
     pub pitch_deg: f64,
     /// How far the pass extends beyond each end of the face.
     pub margin_m: f64,
+    /// How far ahead of the chassis, along the path, the pass is centred: the pass is timed
+    /// so that its middle comes when the chassis is `lead_m` short of the middle of the
+    /// side. 0 centres it abeam.
+    pub lead_m: f64,
     /// Duration of the joint-space blend from the carry pose to the pass start. 0.8 s is the
     /// longest that still fits on the short edges of a 5A crib and short enough that a 55A
     /// pass keeps the turret under its 1.8 rad/s (both checked in tests/plan_nozzle.rs).
@@ -55,9 +62,10 @@ impl Default for PassConfig {
         Self {
             speed_mps: 1.4,
             height_m: 1.1,
-            inset_m: 0.5,
-            pitch_deg: 80.0,
-            margin_m: 0.0,
+            inset_m: 0.85,
+            pitch_deg: 125.0,
+            margin_m: 0.2,
+            lead_m: 0.0,
             approach_s: 0.8,
             return_s: 0.8,
         }
@@ -83,6 +91,7 @@ impl PassConfig {
         for (field, value) in [
             ("arm.inset_m", self.inset_m),
             ("arm.margin_m", self.margin_m),
+            ("arm.lead_m", self.lead_m),
         ] {
             if !value.is_finite() {
                 return Err(PlanError::Invalid {
@@ -92,11 +101,11 @@ impl PassConfig {
                 });
             }
         }
-        if !(self.pitch_deg >= 0.0 && self.pitch_deg <= 90.0) {
+        if !(self.pitch_deg >= 0.0 && self.pitch_deg <= 180.0) {
             return Err(PlanError::Invalid {
                 field: "arm.pitch_deg",
                 value: self.pitch_deg,
-                expected: "a pitch in [0°, 90°] below the horizontal",
+                expected: "a spray pitch in [0°, 180°] below the outward horizontal",
             });
         }
         Ok(())

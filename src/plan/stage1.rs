@@ -207,7 +207,7 @@ impl Stage1Plan {
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         let pass_s = |i: usize| pass_paths[i].length() / pass_cfg.speed_mps;
-        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid());
+        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid() - pass_cfg.lead_m);
         let s_k_side: [f64; 4] =
             std::array::from_fn(|i| s_mid[i] - v * (0.5 * pass_s(i) + pass_cfg.approach_s));
         let perimeter = path.perimeter;
@@ -240,7 +240,7 @@ impl Stage1Plan {
             side: i + 1,
             path: pass_paths[i],
             speed: pass_cfg.speed_mps,
-            pitch: pass_cfg.pitch(),
+            pitch: pass_cfg.pitch() - model.spray_tilt(),
             t_start: t_at(s_mid[i]) - 0.5 * pass_s(i),
         });
         let timing: [SideTiming; 4] = std::array::from_fn(|i| SideTiming {
@@ -261,12 +261,12 @@ impl Stage1Plan {
             }
         }
 
-        // The carry pose: abeam, at the pass's lateral offset, height and pitch.
+        // The carry pose: at the pass's lead, lateral offset, height and pitch.
         let base = Vector3::from(model.chassis.arm_base);
         let lateral = chassis.path.line_offset + pass_cfg.inset_m;
-        let carry0 = Vector3::new(0.0, lateral, pass_cfg.height_m) - base;
+        let carry0 = Vector3::new(pass_cfg.lead_m, lateral, pass_cfg.height_m) - base;
         let q_carry = model
-            .ik(&carry0, pass_cfg.pitch())
+            .ik(&carry0, pass_cfg.pitch() - model.spray_tilt())
             .map_err(|source| Unreachable {
                 name: "carry pose (frame {0})".into(),
                 x: carry0.x,

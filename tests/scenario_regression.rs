@@ -1,0 +1,89 @@
+//! Every shipped scenario runs with its expected verdict, and its key figures stay inside the
+//! bands stored beside it (`scenarios/NAME.expect.toml`), so a change that worsens tracking,
+//! timing or coverage fails here.
+
+mod common;
+
+use common::{firetwin, repo_path};
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Expect {
+    verdict: String,
+    reason: String,
+    #[serde(default)]
+    bands: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+fn lookup<'a>(json: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
+    path.split('.').try_fold(json, |v, key| v.get(key))
+}
+
+fn check(name: &str) -> Vec<String> {
+    let scenario = format!("scenarios/{name}.toml");
+    let expect: Expect = toml::from_str(
+        &std::fs::read_to_string(repo_path(&format!("scenarios/{name}.expect.toml"))).unwrap(),
+    )
+    .unwrap();
+    let out = firetwin(&["run", &scenario, "--quiet", "--json"]);
+    let code = out.status.code();
+    let mut problems = Vec::new();
+    if expect.verdict == "refused" {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if code != Some(2) || !stderr.contains(&expect.reason) {
+            problems.push(format!(
+                "{name}: expected a refusal with '{}', got exit {code:?}: {stderr}",
+                expect.reason
+            ));
+        }
+        return problems;
+    }
+    let report: serde_json::Value = match serde_json::from_slice(&out.stdout) {
+        Ok(r) => r,
+        Err(e) => {
+            return vec![format!(
+                "{name}: no report ({e}), exit {code:?}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            )]
+        }
+    };
+    let verdict = report["verdict"].as_str().unwrap_or("");
+    let reason = report["reason"].as_str().unwrap_or("");
+    let want_code = if expect.verdict == "pass" { 0 } else { 1 };
+    if verdict != expect.verdict || !reason.contains(&expect.reason) || code != Some(want_code) {
+        problems.push(format!(
+            "{name}: expected {} ('{}'), got {verdict} ('{reason}'), exit {code:?}",
+            expect.verdict, expect.reason
+        ));
+    }
+    for (key, [lo, hi]) in &expect.bands {
+        match lookup(&report, key).and_then(|v| v.as_f64()) {
+            Some(v) if v >= *lo && v <= *hi => {}
+            Some(v) => problems.push(format!("{name}: {key} = {v} outside [{lo}, {hi}]")),
+            None => problems.push(format!("{name}: the report has no number at {key}")),
+        }
+    }
+    problems
+}
+
+#[test]
+fn every_shipped_scenario_has_its_expected_verdict_and_stays_in_its_bands() {
+    let mut names: Vec<String> = std::fs::read_dir(repo_path("scenarios"))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            let stem = name.strip_suffix(".toml")?;
+            (!stem.ends_with(".expect")).then(|| stem.to_string())
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= 5, "shipped scenarios: {names:?}");
+    let problems: Vec<String> = names.iter().flat_map(|n| check(n)).collect();
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    for name in &names {
+        assert!(
+            repo_path(&format!("scenarios/{name}.expect.toml")).exists(),
+            "{name} has no expectation file"
+        );
+    }
+}
