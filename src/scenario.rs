@@ -293,15 +293,36 @@ impl fmt::Display for KeyPrefix {
 impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
             file: path.to_path_buf(),
             source,
         })?;
-        Self::from_text(path, &text)
+        Self::from_text(path, decode(path, &bytes)?)
     }
 
-    /// Parses scenario text; `file` names it in errors and anchors relative paths.
+    /// Parses scenario text and checks that the URDF it names is a file; `file` names the
+    /// scenario in errors and anchors relative paths.
     pub fn from_text(file: &Path, text: &str) -> Result<Self, ScenarioError> {
+        let scenario = Self::parse(file, text)?;
+        let urdf = scenario.urdf_path(file);
+        if !urdf.is_file() {
+            let problem = if urdf.is_dir() {
+                "is a directory, not a URDF file"
+            } else {
+                "no URDF file at"
+            };
+            return Err(Self::error_at(
+                file,
+                text,
+                scenario.robot.urdf.span(),
+                format!("{problem} {}", urdf.display()),
+            ));
+        }
+        Ok(scenario)
+    }
+
+    /// Parses scenario text without touching the file system (the fuzz target's entry).
+    pub fn parse(file: &Path, text: &str) -> Result<Self, ScenarioError> {
         let scenario: Scenario = toml::from_str(text).map_err(|e| {
             let span = e.span();
             invalid(file, text, span, e.message().to_string())
@@ -309,15 +330,6 @@ impl Scenario {
         let rating = &scenario.fire.rating;
         if let Err(e) = crate::fire::rating_source(scenario.fire.class, *rating.get_ref()) {
             return Err(Self::error_at(file, text, rating.span(), e.to_string()));
-        }
-        let urdf = scenario.urdf_path(file);
-        if !urdf.is_file() {
-            return Err(Self::error_at(
-                file,
-                text,
-                scenario.robot.urdf.span(),
-                format!("no URDF file at {}", urdf.display()),
-            ));
         }
         Ok(scenario)
     }
@@ -344,6 +356,22 @@ impl Scenario {
     ) -> ScenarioError {
         invalid(file, text, Some(span), message.into())
     }
+}
+
+/// The file's bytes as UTF-8 text; a bad byte is reported at its line and column.
+pub fn decode<'a>(file: &Path, bytes: &'a [u8]) -> Result<&'a str, ScenarioError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let good = &bytes[..e.valid_up_to()];
+        // The prefix is valid UTF-8 by construction.
+        let text = std::str::from_utf8(good).unwrap_or_default();
+        let (position, _) = locate(text, text.len());
+        ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            at: At(Some(position)),
+            key: KeyPrefix(None),
+            message: format!("not UTF-8 text (byte 0x{:02x})", bytes[e.valid_up_to()]),
+        }
+    })
 }
 
 fn invalid(file: &Path, text: &str, span: Option<Range<usize>>, message: String) -> ScenarioError {

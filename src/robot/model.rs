@@ -170,11 +170,24 @@ impl RobotModel {
     /// Reads and validates a URDF file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, RobotError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let bytes = std::fs::read(path).map_err(|source| RobotError::Io {
             file: path.to_path_buf(),
             source,
         })?;
-        Self::from_text(path, &text)
+        Self::from_bytes(path, &bytes)
+    }
+
+    /// Validates URDF bytes; a byte that is not UTF-8 is reported at its line.
+    pub fn from_bytes(file: &Path, bytes: &[u8]) -> Result<Self, RobotError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let good = &bytes[..e.valid_up_to()];
+            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+            RobotError::Parse {
+                at: Location::new(file, u32::try_from(line).ok()),
+                message: format!("not UTF-8 text (byte 0x{:02x})", bytes[e.valid_up_to()]),
+            }
+        })?;
+        Self::from_text(file, text)
     }
 
     /// Validates URDF text; `file` names it in errors.
