@@ -138,6 +138,9 @@ pub struct Outcome {
     pub samples: Vec<Sample>,
 }
 
+/// Upper bound of `time.max_sim_s` (s).
+pub const MAX_SIM_S: f64 = 3600.0;
+
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
     MissionError::Invalid {
         file: file.to_path_buf(),
@@ -162,6 +165,13 @@ impl Mission {
             AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
                 .map_err(fire_err)?;
         scenario.camera.validate().map_err(fire_err)?;
+        // Checked whichever plant runs, so that a bad `[plant]` table is refused every time.
+        scenario.plant.validate().map_err(|e| match e {
+            crate::sim::SimError::Config { field, problem } => {
+                invalid(file, format!("plant.{field}: {problem}"))
+            }
+            other => invalid(file, format!("plant: {other}")),
+        })?;
         let t = &scenario.time;
         if !(t.control_period_s > 0.0 && t.control_period_s <= 0.01) {
             return Err(invalid(
@@ -176,13 +186,28 @@ impl Mission {
                 "time.fire_period_s: must be a whole multiple (≥ 1) of time.control_period_s",
             ));
         }
-        if !(t.max_sim_s > 0.0 && t.max_sim_s.is_finite()) {
-            return Err(invalid(file, "time.max_sim_s: must be a finite time > 0 s"));
+        // An hour is far beyond any extinguisher's discharge; the bound keeps the buffers
+        // sized by it (the disturbance signal) finite.
+        if !(t.max_sim_s > 0.0 && t.max_sim_s <= MAX_SIM_S) {
+            return Err(invalid(
+                file,
+                format!("time.max_sim_s: must be in (0, {MAX_SIM_S}] s"),
+            ));
         }
         if let Some(hold) = t.hold_s {
             if !(hold >= 0.0 && hold.is_finite()) {
                 return Err(invalid(file, "time.hold_s: must be a finite time ≥ 0 s"));
             }
+        }
+        let rec = &scenario.record;
+        if !(rec.rate_3d_hz > 0.0 && rec.rate_3d_hz.is_finite()) {
+            return Err(invalid(
+                file,
+                "record.rate_3d_hz: must be a finite rate > 0 Hz",
+            ));
+        }
+        if rec.plot_every == 0 {
+            return Err(invalid(file, "record.plot_every: must be ≥ 1 control step"));
         }
         let sp = &scenario.spray;
         if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
