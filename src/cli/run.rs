@@ -111,6 +111,12 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         );
         bar
     });
+    // The Rapier plant is built (and its configuration checked) before any recording is
+    // opened, so that a bad plant configuration leaves no file behind.
+    let mut physics_plant = match args.plant {
+        PlantKind::Physics => Some(crate::mission::physics::plant(&mission)?),
+        PlantKind::Model => None,
+    };
     let mut recorders = Vec::new();
     let rates = mission.scenario.record;
     for target in args
@@ -133,21 +139,18 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         recorders,
     };
     let started = Instant::now();
-    let (outcome, plant_name) = match args.plant {
-        PlantKind::Model => {
+    let (outcome, plant_name) = match &mut physics_plant {
+        None => {
             let mut plant = mission.model_plant();
             (
                 mission.run(&mut plant, &mission.run_config, &mut progress),
                 "model-only",
             )
         }
-        PlantKind::Physics => {
-            let mut plant = crate::mission::physics::plant(&mission)?;
-            (
-                mission.run(&mut plant, &mission.physics_run_config, &mut progress),
-                "Rapier physics",
-            )
-        }
+        Some(plant) => (
+            mission.run(plant, &mission.physics_run_config, &mut progress),
+            "Rapier physics",
+        ),
     };
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(bar) = &progress.bar {
