@@ -1,0 +1,144 @@
+#!/usr/bin/env python3
+"""Writes the malformed-scenario corpus in tests/bad_inputs/scenarios/ from the shipped
+scenarios/class_20a.toml, one defect per file, with cases.toml naming the message fragment each
+must be refused with and where the message must point: `line`/`column` (the parser's
+position), `field` (the key named), or `names` (for a plan the robot cannot do: what the
+message names instead).
+
+    python3 tests/bad_inputs/make_scenario_cases.py
+"""
+import json
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+OUT = ROOT / "tests" / "bad_inputs" / "scenarios"
+# The same scenario, its URDF path seen from OUT.
+BASE = (ROOT / "scenarios" / "class_20a.toml").read_text().replace(
+    '"../urdf/', '"../../../urdf/')
+
+CASES = []
+
+
+def position(text, at):
+    """1-based line and column of `at` in text: of its first character, or of the character
+    after a `|` in it."""
+    i = text.index(at.replace("|", "")) + max(at.find("|"), 0)
+    line = text[:i].count("\n") + 1
+    return line, i - (text.rfind("\n", 0, i) + 1) + 1
+
+
+def edit(old, new):
+    assert BASE.count(old) == 1, old
+    return BASE.replace(old, new)
+
+
+def case(file, text, message, at=None, field=None, names=None):
+    """`at`: the text the parser's line:column points to (its first occurrence, see
+    `position`)."""
+    line, column = position(text, at) if at is not None else (None, None)
+    CASES.append(dict(file=file, text=text, message=message, line=line, column=column,
+                      field=field, names=names))
+
+
+def append(table):
+    return BASE + "\n" + table
+
+
+# TOML syntax and structure.
+case("broken_toml.toml", edit("[fire]", "[fire"), "unclosed table, expected `]`", at="\nclass")
+case("duplicate_key.toml", edit("charge_kg = 6.0", "charge_kg = 6.0\ncharge_kg = 9.0"),
+     "duplicate key", at="charge_kg = 9.0")
+case("empty.toml", "", "missing field `seed`", at="", field="seed")
+case("missing_table.toml", BASE[: BASE.index("[arm]")], "missing field `arm`", at="", field="arm")
+case("unknown_key_top.toml", edit("seed = 20", "seed = 20\ncolour = \"red\""),
+     "unknown field `colour`", at="colour", field="colour")
+case("unknown_key_nested.toml", edit("speed_mps = 0.88", "speed_mps = 0.88\nspeed_kph = 3"),
+     "unknown field `speed_kph`", at="speed_kph", field="chassis.speed_kph")
+case("unknown_key_deep.toml", append("[fire.model]\nflame_temp_c = 900\n"),
+     "unknown field `flame_temp_c`", at="flame_temp_c", field="fire.model.flame_temp_c")
+case("unknown_table.toml", append("[nozzle]\ndiameter_mm = 8\n"), "unknown field `nozzle`",
+     at="[|nozzle]", field="nozzle")
+case("wrong_type_string.toml", edit("discharge_time_s = 15.0", 'discharge_time_s = "fifteen"'),
+     'invalid type: string "fifteen", expected f64', at='"fifteen"',
+     field="extinguisher.discharge_time_s")
+case("wrong_type_rating.toml", edit("rating = 20", 'rating = "20A"'),
+     'invalid type: string "20A", expected u32', at='"20A"', field="fire.rating")
+case("wrong_type_table.toml",
+     edit("[arm]\nnozzle_speed_mps = 1.4", "").replace("seed = 20", "seed = 20\narm = 1.4"),
+     "invalid type: floating point `1.4`, expected struct ArmSpec", at="arm = |1.4", field="arm")
+case("non_utf8.toml", edit("# The paper's case", "# The paper\xe9s case"),
+     "not UTF-8 text (byte 0xe9)", at="\xe9")
+
+# Values out of range.
+case("zero_charge.toml", edit("charge_kg = 6.0", "charge_kg = 0.0"),
+     "must be a finite number > 0, found 0", at="charge_kg = |0.0", field="extinguisher.charge_kg")
+case("negative_discharge_time.toml", edit("discharge_time_s = 15.0", "discharge_time_s = -1"),
+     "must be a finite number > 0, found -1", at="discharge_time_s = |-1", field="extinguisher.discharge_time_s")
+case("negative_control_period.toml", append("[time]\ncontrol_period_s = -0.001\n"),
+     "must be in (0, 0.01] s", field="time.control_period_s")
+case("fire_period_not_a_multiple.toml", append("[time]\nfire_period_s = 0.0015\n"),
+     "must be a whole multiple", field="time.fire_period_s")
+case("negative_hold.toml", append("[time]\nhold_s = -180.0\n"), "must be a finite time ≥ 0 s",
+     field="time.hold_s")
+# Once an allocation sized by it aborted the process.
+case("max_sim_too_long.toml", append("[time]\nmax_sim_s = 1e12\n"), "must be in (0, 3600] s",
+     field="time.max_sim_s")
+case("nan_speed.toml", edit("speed_mps = 0.88", "speed_mps = nan"),
+     "must be a finite number > 0, found NaN", at="speed_mps = |nan", field="chassis.speed_mps")
+case("inf_nozzle_speed.toml", edit("nozzle_speed_mps = 1.4", "nozzle_speed_mps = inf"),
+     "must be a finite number > 0, found inf", at="nozzle_speed_mps = |inf", field="arm.nozzle_speed_mps")
+case("nan_spray_range.toml", append("[spray]\nrange_m = nan\n"), "must be a finite number > 0",
+     field="spray.range_m")
+case("negative_payload.toml", edit("payload_kg = 1.5", "payload_kg = -1.5"),
+     "must be a finite number ≥ 0, found -1.5", at="payload_kg = |-1.5", field="robot.payload_kg")
+case("negative_seed.toml", edit("seed = 20", "seed = -1"),
+     "invalid value: integer `-1`, expected u64", at="seed = |-1", field="seed")
+case("seed_too_big.toml", edit("seed = 20", "seed = 18446744073709551616"),
+     "expected u64", at="18446744073709551616", field="seed")
+case("zero_camera_width.toml", append("[camera]\nwidth = 0\n"), "an image size in 1..=8192",
+     field="camera.width")
+case("zero_record_rate.toml", append("[record]\nrate_3d_hz = 0.0\n"),
+     "must be a finite rate > 0 Hz", field="record.rate_3d_hz")
+case("zero_plant_substeps.toml", append("[plant]\nsubsteps = 0\n"), "must be in 1..=100",
+     field="plant.substeps")
+case("negative_arm_gain.toml", append("[arm.smc]\nlambda = [-1.0, 20.0, 20.0, 20.0]\n"),
+     "lambda", field="arm.smc")
+
+# Names that do not exist.
+case("unknown_rating.toml", edit("rating = 20", "rating = 7"),
+     "unknown test fire 7A: valid class A ratings are 5A, 8A, 13A", at="rating = |7", field="fire.rating")
+case("unknown_rating_class_b.toml", edit('class = "A"\nrating = 20', 'class = "B"\nrating = 20'),
+     "unknown test fire 20B", at="rating = |20", field="fire.rating")
+case("unknown_class.toml", edit('class = "A"', 'class = "C"'),
+     "unknown variant `C`, expected `A` or `B`", at='"C"', field="fire.class")
+case("unknown_agent.toml", edit('agent = "powder"', 'agent = "sand"'),
+     "unknown variant `sand`", at='"sand"', field="extinguisher.agent")
+case("missing_urdf.toml", edit('"../../../urdf/fire_manipulator.urdf"', '"../../../urdf/nope.urdf"'),
+     "no URDF file at", at='"../../../urdf/nope.urdf"', field="robot.urdf")
+case("urdf_is_a_directory.toml", edit('"../../../urdf/fire_manipulator.urdf"', '"../urdf"'),
+     "is a directory, not a URDF file", at='"../urdf"', field="robot.urdf")
+
+# Well-formed, but a mission the robot cannot do: refused before simulating.
+case("out_of_reach.toml", append("[chassis.path]\nstandoff_m = 50.0\n"),
+     "the robot cannot do Stage I on this fire", names="is not reachable")
+
+
+def main():
+    OUT.mkdir(parents=True, exist_ok=True)
+    for old in OUT.glob("*.toml"):
+        old.unlink()
+    manifest = ["# Generated by tests/bad_inputs/make_scenario_cases.py: one defect per file.", ""]
+    for c in CASES:
+        # latin-1 where the text says so: the non-UTF-8 case is a byte 0xe9 in a comment.
+        data = c["text"].encode("latin-1" if c["file"] == "non_utf8.toml" else "utf-8")
+        (OUT / c["file"]).write_bytes(data)
+        manifest.append("[[case]]")
+        for key in ("file", "message", "line", "column", "field", "names"):
+            if c[key] is not None:
+                manifest.append(f"{key} = " + json.dumps(c[key], ensure_ascii=False))
+        manifest.append("")
+    (OUT / "cases.toml").write_text("\n".join(manifest))
+
+
+if __name__ == "__main__":
+    main()
