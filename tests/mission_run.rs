@@ -5,7 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{firetwin, repo_path as repo};
+use common::{firetwin, python_check, repo_path as repo};
 
 /// The 20A scenario with `edit` applied, written next to a temporary copy of nothing else
 /// (the URDF path is made absolute).
@@ -27,13 +27,57 @@ fn without_perf(json: &[u8]) -> serde_json::Value {
     v
 }
 
+/// `firetwin run` of the shipped 20A scenario with `RAYON_NUM_THREADS` set (Rerun's encoder
+/// is the only user of a thread pool); the report and recording go into `dir` as NAME.json
+/// and NAME.rrd.
+fn run_with_threads(dir: &Path, name: &str, plant: &str, threads: &str) -> serde_json::Value {
+    let report = dir.join(format!("{name}.json"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_firetwin"))
+        .args([
+            "run",
+            "scenarios/class_20a.toml",
+            "--quiet",
+            "--plant",
+            plant,
+        ])
+        .arg("--report")
+        .arg(&report)
+        .arg("--rrd")
+        .arg(dir.join(format!("{name}.rrd")))
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("firetwin runs");
+    assert!(
+        matches!(out.status.code(), Some(0) | Some(1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    without_perf(&std::fs::read(report).unwrap())
+}
+
 #[test]
-fn same_scenario_and_seed_give_the_same_report_outside_perf() {
-    let a = firetwin(&["run", "--quiet", "--json"]);
-    let b = firetwin(&["run", "--quiet", "--json"]);
-    assert!(matches!(a.status.code(), Some(0) | Some(1)));
-    assert_eq!(without_perf(&a.stdout), without_perf(&b.stdout));
-    let json = without_perf(&a.stdout);
+fn same_scenario_and_seed_give_the_same_report_and_recording_whatever_the_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = run_with_threads(dir.path(), "a", "model", "1");
+    let b = run_with_threads(dir.path(), "b", "model", "2");
+    let c = run_with_threads(dir.path(), "c", "model", "2");
+    assert_eq!(a, b, "1 thread against 2");
+    assert_eq!(b, c, "run after run");
+    // Every recorded value, compared through rerun-sdk's reader: the files' bytes differ
+    // by the ids and wall-clock times Rerun stamps on each recording.
+    for (x, y) in [("a", "b"), ("b", "c")] {
+        python_check(
+            "tests/reference/compare_recordings.py",
+            &[
+                dir.path().join(format!("{x}.rrd")).as_os_str(),
+                dir.path().join(format!("{y}.rrd")).as_os_str(),
+            ],
+        );
+    }
+    let p = run_with_threads(dir.path(), "p", "physics", "1");
+    let q = run_with_threads(dir.path(), "q", "physics", "2");
+    assert_eq!(p, q, "the Rapier plant, 1 thread against 2");
     for key in [
         "verdict",
         "reason",
@@ -44,9 +88,9 @@ fn same_scenario_and_seed_give_the_same_report_outside_perf() {
         "flames",
         "sim",
     ] {
-        assert!(json.get(key).is_some(), "report has no {key}");
+        assert!(a.get(key).is_some(), "report has no {key}");
     }
-    let t = &json["timing_s"];
+    let t = &a["timing_s"];
     for key in ["stage1", "stage2", "total", "discharge"] {
         assert!(t[key].as_f64().unwrap().is_finite(), "timing_s.{key}");
     }
