@@ -19,3 +19,4 @@ pub mod report;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;

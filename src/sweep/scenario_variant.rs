@@ -1,0 +1,80 @@
+//! Variant scenarios: the user's scenario with swept values set by their TOML path and
+//! `robot.urdf` made absolute. Edited with toml_edit, so the user's layout, comments and line
+//! numbers survive and a message about a variant names the line of the user's file.
+
+use std::path::Path;
+
+use toml_edit::{DocumentMut, Item, Table, Value};
+
+/// The user's scenario, parsed once.
+#[derive(Debug, Clone)]
+pub struct ScenarioTemplate {
+    doc: DocumentMut,
+}
+
+impl ScenarioTemplate {
+    pub fn parse(text: &str) -> Result<Self, String> {
+        text.parse::<DocumentMut>()
+            .map(|doc| Self { doc })
+            .map_err(|e| e.to_string())
+    }
+
+    /// The scenario text with each `(path, value)` set and `robot.urdf` = `urdf`.
+    pub fn render(&self, values: &[(&[String], f64)], urdf: &Path) -> Result<String, String> {
+        let mut doc = self.doc.clone();
+        for (path, v) in values {
+            set(&mut doc, path, number(*v))?;
+        }
+        let urdf = urdf
+            .to_str()
+            .ok_or_else(|| format!("the path {} is not UTF-8", urdf.display()))?;
+        set(
+            &mut doc,
+            &["robot".into(), "urdf".into()],
+            Value::from(urdf),
+        )?;
+        Ok(doc.to_string())
+    }
+}
+
+/// Whole numbers are written as TOML integers: serde reads an integer into an f64 field, but
+/// not a float into an integer one (`fire.rating`, `seed`).
+fn number(v: f64) -> Value {
+    if v.fract() == 0.0 && v.abs() < 2f64.powi(53) {
+        Value::from(v as i64)
+    } else {
+        Value::from(v)
+    }
+}
+
+/// Sets a value by dotted path, creating missing tables, keeping the old value's comments.
+fn set(doc: &mut DocumentMut, path: &[String], value: Value) -> Result<(), String> {
+    let (last, parents) = path.split_last().expect("a key has at least one part");
+    let mut item: &mut Item = doc.as_item_mut();
+    for (depth, part) in parents.iter().enumerate() {
+        let table = item
+            .as_table_like_mut()
+            .ok_or_else(|| format!("{} is a value, not a table", path[..depth].join(".")))?;
+        if !table.contains_key(part) {
+            let mut t = Table::new();
+            t.set_implicit(true);
+            table.insert(part, Item::Table(t));
+        }
+        item = table.get_mut(part).expect("inserted above");
+    }
+    let table = item
+        .as_table_like_mut()
+        .ok_or_else(|| format!("{} is a value, not a table", parents.join(".")))?;
+    match table.get_mut(last) {
+        Some(Item::Value(old)) => {
+            let decor = old.decor().clone();
+            *old = value;
+            *old.decor_mut() = decor;
+        }
+        Some(Item::None) | None => {
+            table.insert(last, Item::Value(value));
+        }
+        Some(_) => return Err(format!("{} is a table, not a value", path.join("."))),
+    }
+    Ok(())
+}
