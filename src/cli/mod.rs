@@ -4,6 +4,7 @@
 mod dynamics;
 mod inspect;
 pub mod run;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,6 +32,10 @@ pub enum Command {
     Dynamics(dynamics::Args),
     /// Run a scenario: Stage I, Stage II, the verdict and the report.
     Run(run::Args),
+    /// Run many variants of a scenario: URDF dimensions, masses and scenario values.
+    Sweep(sweep::Args),
+    /// Join the JSON files of a sharded sweep into the unsharded result.
+    SweepMerge(sweep::MergeArgs),
 }
 
 /// A failure that ends the command with exit code 2.
@@ -42,6 +47,8 @@ pub enum CliError {
     Mission(#[from] crate::mission::MissionError),
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
     #[error("cannot write {file}: {source}")]
@@ -57,6 +64,8 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Inspect(args) => inspect::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Dynamics(args) => dynamics::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::SweepMerge(args) => sweep::merge(&args),
     }
 }
 
