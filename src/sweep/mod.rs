@@ -205,9 +205,15 @@ impl Sweep {
 
     /// Writes variant `index`'s files under `root`, runs it, and removes them.
     fn variant(&self, index: usize, root: &Path) -> Result<Row, SweepError> {
-        let values = self.grid.values_at(index);
         let dir = root.join(format!("v{index}"));
         std::fs::create_dir(&dir).map_err(io_err(&dir))?;
+        let row = self.variant_in(index, &dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        row
+    }
+
+    fn variant_in(&self, index: usize, dir: &Path) -> Result<Row, SweepError> {
+        let values = self.grid.values_at(index);
         let mut urdf_changes: Vec<(&UrdfKey, f64)> = Vec::new();
         let mut scenario_values: Vec<(&[String], f64)> = Vec::new();
         for (target, &v) in self.targets.iter().zip(&values) {
@@ -232,7 +238,7 @@ impl Sweep {
             Err(reason) => return Ok(Row::invalid(index, values, reason, None)),
         }
         let reach = RobotModel::load(&urdf).ok().map(|m| m.reach());
-        let row = match Mission::prepare(&scenario) {
+        Ok(match Mission::prepare(&scenario) {
             Err(e) => {
                 // Name the user's files, not the temporary ones: rows must not depend on
                 // where the variant was written.
@@ -248,9 +254,7 @@ impl Sweep {
                 let report = Report::new(&mission, &outcome, "model-only", 0.0);
                 Row::ran(index, values, &report, mission.model.reach())
             }
-        };
-        let _ = std::fs::remove_dir_all(&dir);
-        Ok(row)
+        })
     }
 }
 
