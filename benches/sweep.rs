@@ -23,7 +23,9 @@ fn sweep_jobs(c: &mut Criterion) {
     assert_eq!(variants.len(), 8);
     let mut group = c.benchmark_group("sweep of 8 missions");
     // About 1 s per sweep on one core: 10 samples need more than criterion's default 5 s.
-    group.sample_size(10).measurement_time(Duration::from_secs(15));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(15));
     for jobs in [1, 2] {
         group.bench_function(format!("{jobs} job(s)"), |b| {
             b.iter(|| {
