@@ -117,7 +117,7 @@ fn the_product_counts_the_first_key_slowest_and_speed_changes_the_mission_time()
     ]);
     ok(&out);
     let text = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    let lines: Vec<Vec<&str>> = text.lines().map(csv_fields).collect();
     assert_eq!(
         lines[0][..4],
         ["index", "chassis.speed_mps", "arm.a3", "verdict"]
@@ -315,4 +315,25 @@ fn bad_input_exits_2_with_a_message_and_writes_nothing() {
     let result = sweep(&["--set", "arm.a3=1:2:2", "--out", s(&txt)]);
     assert_eq!(result.status.code(), Some(2));
     assert!(!txt.exists());
+}
+
+/// The fields of one CSV line; a quoted field (a reason with commas) is one field, quotes off.
+fn csv_fields(line: &str) -> Vec<&str> {
+    let mut fields = Vec::new();
+    let mut rest = line;
+    loop {
+        if let Some(quoted) = rest.strip_prefix('"') {
+            let end = quoted.find('"').expect("closing quote");
+            fields.push(&quoted[..end]);
+            rest = &quoted[end + 1..];
+        } else {
+            let end = rest.find(',').unwrap_or(rest.len());
+            fields.push(&rest[..end]);
+            rest = &rest[end..];
+        }
+        match rest.strip_prefix(',') {
+            Some(r) => rest = r,
+            None => return fields,
+        }
+    }
 }
