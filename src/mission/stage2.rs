@@ -63,25 +63,30 @@ pub fn plan_stops(
         let side = path.sides[(group.0 - 1) / 2];
         // Abeam the flame: the point of the side's straight nearest to it.
         let abeam = nearest_on(path, side.s_start, side.s_end, flame);
-        let found = search_offsets().find_map(|offset| {
-            let s = abeam + offset;
-            let p = path.at(s);
-            let c = ChassisMotion {
-                x: p.x,
-                y: p.y,
-                phi: p.heading,
-                ..Default::default()
-            };
-            aim_at(model, &c, flame, aim_distance_m, max_miss_m).map(|aim| (s, c, aim))
-        });
+        // Of the positions near abeam (and where the chassis stands now) from which the arm
+        // can aim at the flame, the first one the anticlockwise pass meets: a flame just
+        // behind the chassis is not worth a lap when it can be reached from here.
+        let ahead = |s: f64| (s - s_now).rem_euclid(path.perimeter);
+        let found = std::iter::once(s_now)
+            .chain(search_offsets().map(|offset| abeam + offset))
+            .filter_map(|s| {
+                let p = path.at(s);
+                let c = ChassisMotion {
+                    x: p.x,
+                    y: p.y,
+                    phi: p.heading,
+                    ..Default::default()
+                };
+                aim_at(model, &c, flame, aim_distance_m, max_miss_m).map(|aim| (s, c, aim))
+            })
+            .min_by(|a, b| ahead(a.0).total_cmp(&ahead(b.0)));
         match found {
             Some((s, c, aim)) => {
-                // Unwrap so that the stop lies ahead of the chassis (one anticlockwise pass).
-                let ahead = (s - s_now).rem_euclid(path.perimeter);
+                // Unwrapped so that the stop lies ahead of the chassis (one anticlockwise pass).
                 stops.push(SprayStop {
                     flame: *flame,
                     group,
-                    s: s_now + ahead,
+                    s: s_now + ahead(s),
                     c,
                     aim,
                 });
