@@ -100,7 +100,9 @@ fn same_scenario_and_seed_give_the_same_report_and_recording_whatever_the_thread
 fn too_little_charge_fails_with_agent_exhausted() {
     let dir = tempfile::tempdir().unwrap();
     let path = variant(dir.path(), "small.toml", |t| {
+        // A 1 kg extinguisher empties in 2.5 s at the 20A case's 0.4 kg/s.
         t.replace("charge_kg = 6.0", "charge_kg = 1.0")
+            .replace("discharge_time_s = 15.0", "discharge_time_s = 2.5")
     });
     let out = firetwin(&["run", path.to_str().unwrap(), "--quiet", "--json"]);
     assert_eq!(
