@@ -8,6 +8,7 @@
 //! the [`Outcome`]; a failed mission is a verdict, not an error.
 
 pub mod aim;
+pub mod faults;
 pub mod physics;
 pub mod stage2;
 pub mod timeline;
@@ -21,8 +22,8 @@ use crate::fire::{
     ThermalImage,
 };
 use crate::modelsim::{
-    ControlMetrics, Controllers, DisturbanceSignal, Disturbances, ModelPlant, ModelRunConfig,
-    Plant, RunLog, Sample, Sensed,
+    ControlMetrics, Controllers, DisturbanceSignal, ModelPlant, ModelRunConfig, Plant, RunLog,
+    Sample, Sensed,
 };
 use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
 use crate::robot::{ArmDynamics, RobotModel};
@@ -338,6 +339,15 @@ impl Mission {
             skid_factor: scenario.chassis.skid_factor.0,
             ..run_config
         };
+        scenario
+            .faults
+            .check()
+            .map_err(|message| invalid(file, message))?;
+        scenario
+            .disturbances
+            .with_seed(scenario.seed)
+            .validate()
+            .map_err(|e| invalid(file, e.to_string()))?;
         run_config
             .validate()
             .map_err(|e| invalid(file, e.to_string()))?;
@@ -373,13 +383,15 @@ impl Mission {
             self.stage1.q_carry,
             Vector4::zeros(),
             DisturbanceSignal::new(
-                &Disturbances {
-                    seed: self.scenario.seed,
-                    ..Disturbances::default()
-                },
+                &self.scenario.disturbances.with_seed(self.scenario.seed),
                 self.scenario.time.max_sim_s + 1.0,
             ),
-            Some(self.model.limits.tau_max),
+            Some(
+                self.model
+                    .limits
+                    .tau_max
+                    .map(|t| t * self.scenario.faults.effort_scale),
+            ),
             1,
         )
     }
@@ -429,6 +441,7 @@ struct Runner<'a, P: Plant> {
     samples: Vec<Sample>,
     ending: Option<Ending>,
     last_reference: ChassisReference,
+    sensors: faults::FaultySensors,
 }
 
 impl<'a, P: Plant> Runner<'a, P> {
@@ -466,6 +479,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             samples: Vec::new(),
             ending: None,
             last_reference: m.stage1.chassis_reference(0.0),
+            sensors: faults::FaultySensors::new(&m.scenario.faults, m.scenario.seed),
         }
     }
 
@@ -489,9 +503,14 @@ impl<'a, P: Plant> Runner<'a, P> {
             };
             self.last_reference = reference.chassis;
             let sensed = self.plant.sense();
+            let read = if self.m.scenario.faults.sensors_exact() {
+                sensed
+            } else {
+                self.sensors.read(&sensed)
+            };
             let mut sample = match self.controllers.step(
                 self.t,
-                &sensed,
+                &read,
                 &reference.chassis,
                 &reference.arm,
                 self.plant,

@@ -41,7 +41,11 @@ pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
         chassis_phi_rad: home.phi,
         q_rad: [q[0], q[1], q[2], q[3]],
     };
-    sim::Plant::new(&mission.model, &config, &initial).map_err(|e| MissionError::Invalid {
+    // Actuators that deliver less than their rating (`faults.effort_scale`).
+    let mut model = mission.model.clone();
+    let scale = mission.scenario.faults.effort_scale;
+    model.limits.tau_max = model.limits.tau_max.map(|t| t * scale);
+    sim::Plant::new(&model, &config, &initial).map_err(|e| MissionError::Invalid {
         file: mission.scenario_path.clone(),
         message: format!("plant: {e}"),
     })

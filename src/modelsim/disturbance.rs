@@ -27,6 +27,9 @@ pub struct Disturbances {
     pub arm_max_nm: [f64; 4],
     /// Spacing of the random knots (s).
     pub knot_s: f64,
+    /// Every knot at +max or −max (random sign) instead of anywhere between: the disturbance
+    /// at its bounds, the worst case the sliding-mode gains P_i ≥ f_mi are sized for.
+    pub at_bounds: bool,
 }
 
 impl Default for Disturbances {
@@ -36,6 +39,7 @@ impl Default for Disturbances {
             chassis_max: [0.2, 0.3],
             arm_max_nm: [3.0, 3.0, 3.0, 0.015],
             knot_s: 0.05,
+            at_bounds: false,
         }
     }
 }
@@ -96,7 +100,19 @@ impl DisturbanceSignal {
         ];
         let n = (duration.max(0.0) / cfg.knot_s).ceil() as usize + 2;
         let knots = (0..n)
-            .map(|_| max.map(|m| m * rng.random_range(-1.0..=1.0)))
+            .map(|_| {
+                max.map(|m| {
+                    if cfg.at_bounds {
+                        if rng.random::<bool>() {
+                            m
+                        } else {
+                            -m
+                        }
+                    } else {
+                        m * rng.random_range(-1.0..=1.0)
+                    }
+                })
+            })
             .collect();
         Self {
             knot_s: cfg.knot_s,
