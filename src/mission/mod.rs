@@ -152,8 +152,17 @@ impl Mission {
     /// Loads and checks everything; no simulation runs here.
     pub fn prepare(scenario_path: &Path) -> Result<Self, MissionError> {
         let scenario = Scenario::load(scenario_path)?;
-        let file = scenario_path;
-        let model = RobotModel::load(scenario.urdf_path(file))?;
+        let model = RobotModel::load(scenario.urdf_path(scenario_path))?;
+        Self::from_parts(scenario, scenario_path, model)
+    }
+
+    /// Checks a parsed scenario against a loaded robot, without touching the file system;
+    /// `file` names the scenario in errors.
+    pub fn from_parts(
+        scenario: Scenario,
+        file: &Path,
+        model: RobotModel,
+    ) -> Result<Self, MissionError> {
         let fire_err = |source| MissionError::Fire {
             file: file.to_path_buf(),
             source,
