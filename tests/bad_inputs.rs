@@ -159,25 +159,30 @@ fn every_malformed_urdf_named_by_a_scenario_exits_2_and_writes_nothing() {
 }
 
 /// The committed fuzz corpora (fuzz/corpus/), replayed on the stable toolchain: no input
-/// panics a parser, and every refusal names the file.
+/// panics the parsers or the mission's pre-run checks, and every refusal names the file.
 #[test]
-fn the_fuzz_corpora_parse_or_are_refused_naming_the_file() {
+fn the_fuzz_corpora_are_accepted_or_refused_naming_the_file() {
+    use firetwin::mission::Mission;
     use firetwin::robot::RobotModel;
     use firetwin::scenario::{decode, Scenario};
     let file = Path::new("corpus-input");
-    for (target, min) in [("scenario_parse", 100), ("urdf_load", 100)] {
+    let robot = common::shipped_model();
+    for target in ["scenario_parse", "urdf_load", "mission_prepare"] {
         let inputs = files_in(&repo_path(&format!("fuzz/corpus/{target}")));
-        assert!(inputs.len() >= min, "{target}: {} inputs", inputs.len());
+        assert!(inputs.len() >= 100, "{target}: {} inputs", inputs.len());
         for input in inputs {
             let bytes = std::fs::read(&input).unwrap();
+            let parsed = || decode(file, &bytes).and_then(|text| Scenario::parse(file, text));
             let error = match target {
-                "scenario_parse" => decode(file, &bytes)
-                    .and_then(|text| Scenario::parse(file, text))
+                "scenario_parse" => parsed().err().map(|e| e.to_string()),
+                "urdf_load" => RobotModel::from_bytes(file, &bytes)
                     .err()
                     .map(|e| e.to_string()),
-                _ => RobotModel::from_bytes(file, &bytes)
-                    .err()
-                    .map(|e| e.to_string()),
+                _ => parsed().ok().and_then(|scenario| {
+                    Mission::from_parts(scenario, file, robot.clone())
+                        .err()
+                        .map(|e| e.to_string())
+                }),
             };
             if let Some(e) = error {
                 assert!(e.starts_with("corpus-input"), "{}: {e}", input.display());
