@@ -451,3 +451,40 @@ fn track_shoes_hold_their_stations_and_carry_the_weight() {
     println!("largest weld deflection {:.4} mm", worst * 1e3);
     assert!(worst < 1e-3, "a shoe moved {worst} m off its station");
 }
+
+/// A low-friction patch (μ = 0.1) on dry ground (μ = 0.7) under the chassis: while it stands on
+/// the patch it slips as on a floor of μ = 0.1 (a = μ g); beside the patch it grips.
+#[test]
+fn a_friction_patch_under_the_tracks_slips_like_a_slippery_floor() {
+    for (offset, expect) in [(0.0, 0.1 * G), (10.0, 2.0)] {
+        let mut rig = Rig::new(PlantConfig {
+            ground_friction: 0.7,
+            friction_patches: vec![firetwin::sim::FrictionPatch {
+                center_m: [offset, 0.0],
+                yaw_rad: 0.3,
+                half_extents_m: [2.5, 2.5],
+                friction: 0.1,
+            }],
+            ..PlantConfig::default()
+        });
+        rig.settle(0.3);
+        let dt = rig.plant.config().control_period_s;
+        let (t_a, t_b) = (0.1, 0.4);
+        let mut v_at = [0.0; 2];
+        for k in 1..=(0.5 / dt) as usize {
+            rig.step(0.88, 0.88);
+            let t = k as f64 * dt;
+            for (i, ta) in [t_a, t_b].into_iter().enumerate() {
+                if (t - ta).abs() < 1e-9 {
+                    v_at[i] = rig.plant.sense().chassis.v;
+                }
+            }
+        }
+        let accel = (v_at[1] - v_at[0]) / (t_b - t_a);
+        println!("patch at x = {offset}: acceleration {accel:.4} m/s²");
+        assert!(
+            (accel - expect).abs() < 0.04 * expect,
+            "{accel} vs {expect}"
+        );
+    }
+}

@@ -77,6 +77,32 @@ pub struct Obstacle {
     pub half_extents_m: [f64; 3],
 }
 
+/// A rectangle of ground with a friction of its own under the tracks (a spill, wet paint, a
+/// steel plate): the low-friction fault.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionPatch {
+    /// Centre on the ground (world x, y).
+    pub center_m: [f64; 2],
+    /// Rotation about the vertical.
+    #[serde(default)]
+    pub yaw_rad: f64,
+    /// Half sizes along the patch's own x and y.
+    pub half_extents_m: [f64; 2],
+    /// Coulomb friction between the tracks and the patch.
+    pub friction: f64,
+}
+
+impl FrictionPatch {
+    /// Whether the ground point (x, y) lies on the patch.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        let (s, c) = self.yaw_rad.sin_cos();
+        let (dx, dy) = (x - self.center_m[0], y - self.center_m[1]);
+        let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+        u.abs() <= self.half_extents_m[0] && v.abs() <= self.half_extents_m[1]
+    }
+}
+
 impl Obstacle {
     /// The bounding box of an EN 3-7 / ISO 7165 class A wood crib of rating `rating` (nA):
     /// 500 mm wide, `rating` × 100 mm long, 560 mm high, on a 250 mm stand, the stand
@@ -146,6 +172,8 @@ pub struct PlantConfig {
     pub payload_kg: f64,
     /// Static boxes in the world: the test-fire object and anything else.
     pub obstacles: Vec<Obstacle>,
+    /// Ground patches with their own friction (the first that holds a contact wins).
+    pub friction_patches: Vec<FrictionPatch>,
     /// Sensor noise, off by default.
     pub sensor_noise: SensorNoise,
     /// Seed of the sensor-noise generator (ChaCha8).
@@ -172,6 +200,7 @@ impl Default for PlantConfig {
             stand_height_m: 0.0,
             payload_kg: 0.0,
             obstacles: Vec::new(),
+            friction_patches: Vec::new(),
             sensor_noise: SensorNoise::default(),
             seed: 0,
         }
@@ -261,6 +290,21 @@ impl PlantConfig {
         }
         for (field, v) in self.sensor_noise.fields() {
             non_negative(field, v)?;
+        }
+        for p in &self.friction_patches {
+            let finite = p.center_m.iter().chain([&p.yaw_rad]).all(|v| v.is_finite());
+            if !(finite && p.half_extents_m.iter().all(|v| v.is_finite() && *v > 0.0)) {
+                return Err(config_err(
+                    "friction_patches",
+                    "a centre or yaw is not finite, or a half extent is not > 0",
+                ));
+            }
+            if !(p.friction >= 0.0 && p.friction.is_finite()) {
+                return Err(config_err(
+                    "friction_patches",
+                    format!("friction must be finite and >= 0, found {}", p.friction),
+                ));
+            }
         }
         for o in &self.obstacles {
             if !(o.center_m.iter().all(|v| v.is_finite()) && o.yaw_rad.is_finite()) {

@@ -40,7 +40,7 @@ pub mod sensors;
 pub mod tracks;
 mod world;
 
-pub use config::{ArmMode, Obstacle, PlantConfig, SensorNoise};
+pub use config::{ArmMode, FrictionPatch, Obstacle, PlantConfig, SensorNoise};
 pub use error::SimError;
 pub use plant::{ArmCommand, InitialState, Plant, StationState, StepReport, TrackCommand};
 pub use sensors::{ChassisState, Sensors};

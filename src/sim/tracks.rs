@@ -322,6 +322,8 @@ pub(crate) struct TrackHooks {
     pub stations: Vec<(ColliderHandle, usize)>,
     /// Velocity of each belt's bottom run relative to the chassis, in the world frame.
     pub surface_velocity: [Vec3; 2],
+    /// Ground patches whose friction replaces the ground's where a station touches them.
+    pub patches: Vec<super::config::FrictionPatch>,
 }
 
 impl TrackHooks {
@@ -355,6 +357,24 @@ impl PhysicsHooks for TrackHooks {
         let tangent_velocity = if station_first { u } else { -u };
         for contact in rigid.solver_contacts.iter_mut() {
             contact.tangent_velocity = tangent_velocity;
+        }
+        // A contact at ground level on a patch takes the patch's friction (anchors are in
+        // the world frame inside this hook; obstacles are never at z ≈ 0 under a shoe).
+        if let Some(contact) = rigid.solver_contacts.first() {
+            let p = if station_first {
+                contact.anchor2
+            } else {
+                contact.anchor1
+            };
+            if p.z.abs() < 0.05 {
+                if let Some(patch) = self
+                    .patches
+                    .iter()
+                    .find(|q| q.contains(p.x as f64, p.y as f64))
+                {
+                    *rigid.friction = patch.friction as Real;
+                }
+            }
         }
     }
 }

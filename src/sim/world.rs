@@ -645,6 +645,7 @@ pub(crate) fn build(
         hooks: TrackHooks {
             stations: hook_stations,
             surface_velocity: [Vec3::ZERO; 2],
+            patches: config.friction_patches.clone(),
         },
         link_frames,
     };
