@@ -6,7 +6,7 @@ use proptest::prelude::*;
 
 use firetwin::control::{
     sat, ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, ChatterMeter,
-    ControlError, SpeedIntegrator, TrackSpeeds,
+    ControlError, SpeedIntegrator, TrackSpeeds, TwistLoop, TwistLoopGains,
 };
 use firetwin::modelsim::{Disturbances, ModelRunConfig, ModelSimError};
 use firetwin::plan::{ChassisReference, Footprint, JointReference, Stage1Config, Stage1Plan};
@@ -305,4 +305,73 @@ fn chatter_meter_separates_chattering_from_motion() {
         "{s:?} vs {expected}"
     );
     assert!(f.total_variation_per_s > 5000.0);
+}
+
+/// The twist loop on a plant that turns slower than its tracks say (skid factor 1.66 where
+/// the loop assumes 1.57, and a 10 % speed loss) and answers with a 50 ms lag: the measured
+/// twist settles on the integrated command, which open-loop track speeds would miss by the
+/// model's error.
+#[test]
+fn twist_loop_closes_on_the_measured_twist() {
+    let gauge = model().chassis.track_gauge;
+    let gains = TwistLoopGains::default();
+    let mut state = ChassisState::default();
+    let mut lp = TwistLoop::start(&state, gains, 1.57 * gauge);
+    let (dt, tau) = (0.001, 0.05);
+    for k in 0..3000 {
+        // Ramp to 0.88 m/s and 1.02 rad/s (a trajectory II corner) at 1 m/s², 1 rad/s².
+        let accel = if k < 1000 { [0.88, 1.02] } else { [0.0, 0.0] };
+        let t = lp.step(accel, dt, 1.57 * gauge, &state);
+        let (v_ss, w_ss) = (
+            0.9 * 0.5 * (t.left + t.right),
+            (t.right - t.left) / (1.66 * gauge),
+        );
+        state.v += (v_ss - state.v) * dt / tau;
+        state.w += (w_ss - state.w) * dt / tau;
+    }
+    assert!((state.v - 0.88).abs() < 1e-3, "v {}", state.v);
+    assert!((state.w - 1.02).abs() < 1e-3, "w {}", state.w);
+    assert!(lp
+        .integral
+        .iter()
+        .zip(gains.i_max)
+        .all(|(i, m)| i.abs() < m));
+}
+
+/// A change beyond the drives' acceleration limit is made at the limit, both tracks by the
+/// same fraction, so the command keeps the wanted mix of speed and yaw rate.
+#[test]
+fn twist_loop_keeps_the_mix_at_the_drive_limit() {
+    let gauge = model().chassis.track_gauge;
+    let gains = TwistLoopGains::default();
+    let state = ChassisState::default();
+    let mut lp = TwistLoop::start(&state, gains, gauge);
+    let t = lp.step([50.0, 100.0], 0.001, gauge, &state);
+    let room = gains.track_accel_mps2 * 0.001;
+    assert!(
+        (t.left.abs().max(t.right.abs()) - room).abs() < 1e-12,
+        "{t:?}"
+    );
+    let want = TrackSpeeds::from_twist(1.0, 2.0, gauge);
+    assert!(
+        (t.left / t.right - want.left / want.right).abs() < 1e-9,
+        "{t:?}"
+    );
+}
+
+/// Along the course: the heading turns by the sideslip angle and the speed is the
+/// velocity's; no sideslip leaves the state as it is.
+#[test]
+fn along_course_turns_the_heading_by_the_sideslip() {
+    let x = ChassisState {
+        phi: 0.3,
+        v: 0.8,
+        w: 1.0,
+        ..Default::default()
+    };
+    assert_eq!(x.along_course(0.0), x);
+    let c = x.along_course(-0.09);
+    assert!((c.phi - (0.3 - (0.09f64 / 0.8).atan())).abs() < 1e-12);
+    assert!((c.v - (0.8f64.powi(2) + 0.09f64.powi(2)).sqrt()).abs() < 1e-12);
+    assert_eq!(c.w, x.w);
 }

@@ -202,6 +202,28 @@ pub struct ChassisState {
     pub w: f64,
 }
 
+/// Below this forward speed the sideslip angle is faded out (m/s): atan(v_lat / v) is
+/// ill-defined at rest, and a chassis this slow hardly drifts (a few mm/s, measured).
+pub const COURSE_MIN_SPEED_MPS: f64 = 0.2;
+
+impl ChassisState {
+    /// The chassis seen as a unicycle that moves along its velocity: heading turned by the
+    /// sideslip angle β = atan(v_lat / v) towards the direction the reference point moves,
+    /// speed the velocity along that direction. Eq. 8–10's error kinematics assume no
+    /// sideways motion; a skid-steered chassis drifts out of its turns (v_lat < 0 in a left
+    /// turn), and along its course the kinematics hold exactly. With v_lat = 0 this is the
+    /// state itself.
+    pub fn along_course(&self, v_lateral: f64) -> Self {
+        let beta = (v_lateral / self.v.max(COURSE_MIN_SPEED_MPS)).atan();
+        let (sb, cb) = beta.sin_cos();
+        Self {
+            phi: self.phi + beta,
+            v: self.v * cb + v_lateral * sb,
+            ..*self
+        }
+    }
+}
+
 /// Left and right track speeds (m/s).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct TrackSpeeds {
@@ -344,8 +366,156 @@ impl SpeedIntegrator {
         gauge: f64,
         measured: &ChassisState,
     ) -> TrackSpeeds {
+        self.advance_leashed(accel, dt, measured);
+        TrackSpeeds::from_twist(self.v, self.w, gauge)
+    }
+
+    fn advance_leashed(&mut self, accel: [f64; 2], dt: f64, measured: &ChassisState) {
         self.v = (self.v + accel[0] * dt).clamp(measured.v - LEASH_V_MPS, measured.v + LEASH_V_MPS);
         self.w = (self.w + accel[1] * dt).clamp(measured.w - LEASH_W_RPS, measured.w + LEASH_W_RPS);
-        TrackSpeeds::from_twist(self.v, self.w, gauge)
+    }
+}
+
+/// Gains of the twist loop ([`TwistLoop`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TwistLoopGains {
+    /// Proportional gain on the twist error [v, w] (dimensionless: track-speed command per
+    /// unit of twist error, on top of the feed-forward).
+    pub kp: [f64; 2],
+    /// Integral time (s); the integral removes what the slip model gets wrong in steady motion.
+    pub ti_s: [f64; 2],
+    /// Bound on the integral's correction [m/s, rad/s]: the slip model's error it may cover.
+    pub i_max: [f64; 2],
+    /// The track drives' acceleration limit (m/s²): the track commands change at most this
+    /// fast, both by the same fraction of their wanted change, so that a change the drives
+    /// cannot make at once keeps its mix of speed and yaw rate. A drive that ramps each
+    /// track on its own would, when asked to speed up and turn harder at the same time,
+    /// spend its whole ramp on the turn and none on the speed. 0: no limit.
+    pub track_accel_mps2: f64,
+    /// How far the desired twist may lead the measured one [m/s, rad/s]. The feedback
+    /// multiplies a lead by 1 + kp, so a loose leash winds the command up when the drives
+    /// cannot keep up.
+    pub leash: [f64; 2],
+}
+
+impl Default for TwistLoopGains {
+    /// Design: the Rapier chassis answers a track-speed step with a lag of τ ≈ 0.05 s (its
+    /// yaw rate, and its speed in a turn, settle on the Coulomb balance of the shoes' slip).
+    /// kp = 2 cuts that lag to τ/(1 + kp) ≈ 17 ms, 3× faster than the SMC's reaching rate
+    /// Q = 20 1/s, so Eq. 9's ż = u + ż_R holds at the SMC's time scale. ti = 0.1 s (2τ) puts
+    /// the integral's zero below the loop's corner. i_max: the skid factor varies by ±8 %
+    /// with the arm's pose and the speed (1.53 … 1.68 measured), and a turning chassis runs
+    /// up to 7 % slower than its tracks' mean; at 0.88 m/s and 1.02 rad/s (trajectory II's
+    /// corners) that is 0.06 m/s and 0.08 rad/s, doubled.
+    fn default() -> Self {
+        Self {
+            kp: [2.0, 2.0],
+            ti_s: [0.1, 0.1],
+            i_max: [0.12, 0.16],
+            track_accel_mps2: 2.0,
+            leash: [0.1, 0.2],
+        }
+    }
+}
+
+impl TwistLoopGains {
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let fields = [
+            ("twist_loop.kp", self.kp, "≥ 0", 0.0),
+            ("twist_loop.ti_s", self.ti_s, "> 0", f64::MIN_POSITIVE),
+            ("twist_loop.i_max", self.i_max, "≥ 0", 0.0),
+            ("twist_loop.leash", self.leash, "> 0", f64::MIN_POSITIVE),
+        ];
+        for (field, values, expected, min) in fields {
+            for (index, value) in values.into_iter().enumerate() {
+                if !(value >= min && value.is_finite()) {
+                    return Err(ControlError::Gain {
+                        field,
+                        index,
+                        value,
+                        expected,
+                    });
+                }
+            }
+        }
+        if !(self.track_accel_mps2 >= 0.0 && self.track_accel_mps2.is_finite()) {
+            return Err(ControlError::Gain {
+                field: "twist_loop.track_accel_mps2",
+                index: 0,
+                value: self.track_accel_mps2,
+                expected: "≥ 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The inner loop between the SMC and a plant whose tracks slip: it turns the commanded
+/// accelerations into track speed commands so that the chassis' measured twist follows
+/// them, as Eq. 9 assumes.
+///
+/// The desired twist z_d integrates the SMC's accelerations ([`SpeedIntegrator`], leashed to
+/// the measured twist). The track speeds are the slip model's inverse of
+/// z_d + kp (z_d − z) + ∫(z_d − z)/ti: the slip model is the skid factor χ inside
+/// `gauge` (a yaw rate w needs tracks χ·gauge·w apart), so z_d carries the reference's
+/// curvature through it as a feed-forward; the feedback closes on the measured speed and yaw
+/// rate, so the chassis follows z_d whatever χ's error and the longitudinal slip in a turn.
+/// On a plant that follows its tracks exactly the feedback stays at zero.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TwistLoop {
+    pub desired: SpeedIntegrator,
+    /// The integral's correction [m/s, rad/s].
+    pub integral: [f64; 2],
+    /// The last track command.
+    pub tracks: TrackSpeeds,
+    gains: TwistLoopGains,
+}
+
+impl TwistLoop {
+    /// Starts from the measured twist with an empty integral.
+    pub fn start(state: &ChassisState, gains: TwistLoopGains, gauge: f64) -> Self {
+        Self {
+            desired: SpeedIntegrator::start(state),
+            integral: [0.0; 2],
+            tracks: TrackSpeeds::from_twist(state.v, state.w, gauge),
+            gains,
+        }
+    }
+
+    /// One control period: the track speeds to command.
+    pub fn step(
+        &mut self,
+        accel: [f64; 2],
+        dt: f64,
+        gauge: f64,
+        measured: &ChassisState,
+    ) -> TrackSpeeds {
+        let g = self.gains;
+        let d = &mut self.desired;
+        d.v = (d.v + accel[0] * dt).clamp(measured.v - g.leash[0], measured.v + g.leash[0]);
+        d.w = (d.w + accel[1] * dt).clamp(measured.w - g.leash[1], measured.w + g.leash[1]);
+        let err = [d.v - measured.v, d.w - measured.w];
+        let cmd: [f64; 2] = std::array::from_fn(|i| g.kp[i] * err[i] + self.integral[i]);
+        let want = TrackSpeeds::from_twist(self.desired.v + cmd[0], self.desired.w + cmd[1], gauge);
+        let (dl, dr) = (want.left - self.tracks.left, want.right - self.tracks.right);
+        let room = g.track_accel_mps2 * dt;
+        let scale = if g.track_accel_mps2 > 0.0 && dl.abs().max(dr.abs()) > room {
+            room / dl.abs().max(dr.abs())
+        } else {
+            1.0
+        };
+        self.tracks = TrackSpeeds {
+            left: self.tracks.left + scale * dl,
+            right: self.tracks.right + scale * dr,
+        };
+        // Anti-windup: the integral stands still while the drives are at their limit.
+        if scale == 1.0 {
+            for i in 0..2 {
+                let lim = g.i_max[i];
+                self.integral[i] = (self.integral[i] + err[i] * dt / g.ti_s[i]).clamp(-lim, lim);
+            }
+        }
+        self.tracks
     }
 }

@@ -19,6 +19,7 @@ pub mod error;
 pub use arm::{sat, ArmSmc, ArmSmcGains, ArmSmcOutput};
 pub use chassis::{
     ChassisSmc, ChassisSmcGains, ChassisSmcOutput, ChassisState, SpeedIntegrator, TrackSpeeds,
+    TwistLoop, TwistLoopGains,
 };
 pub use chatter::{Chatter, ChatterMeter};
 pub use error::ControlError;

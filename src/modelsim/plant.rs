@@ -11,8 +11,8 @@
 //! joints (saturating at the effort limits and reporting what it applied in
 //! [`Plant::applied_tau`]), sends `tracks` to its track motor model and runs its substeps.
 //! It ignores `chassis_accel`, which only the model-only plant consumes (Eq. 9 is an
-//! acceleration-level model); the track speeds are the same command integrated once
-//! ([`crate::control::SpeedIntegrator`]).
+//! acceleration-level model); the track speeds are the same command integrated once and
+//! closed on the measured twist ([`crate::control::TwistLoop`]).
 //!
 //! # What the model-only plant leaves out
 //!
@@ -31,6 +31,9 @@ use crate::robot::ArmDynamics;
 pub struct Sensed {
     pub t: f64,
     pub chassis: ChassisState,
+    /// Sideways speed of the chassis reference point (m/s, + left): 0 without slip (Eq. 9);
+    /// a skid-steered chassis drifts out of its turns.
+    pub v_lateral: f64,
     pub q: Vector4<f64>,
     pub qd: Vector4<f64>,
 }
@@ -134,6 +137,7 @@ impl Plant for ModelPlant {
                 v: x[3],
                 w: x[4],
             },
+            v_lateral: 0.0,
             q: Vector4::new(x[5], x[6], x[7], x[8]),
             qd: Vector4::new(x[9], x[10], x[11], x[12]),
         }

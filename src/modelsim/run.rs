@@ -9,7 +9,8 @@ use super::error::ModelSimError;
 use super::metrics::{ControlMetrics, SettleBand};
 use super::plant::{Actuation, ModelPlant, Plant, Sensed};
 use crate::control::{
-    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, SpeedIntegrator, TrackSpeeds,
+    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, TrackSpeeds, TwistLoop,
+    TwistLoopGains,
 };
 use crate::plan::{
     ArmPhase, ArmSample, ChassisMotion, ChassisReference, Footprint, Stage1Config, Stage1Plan,
@@ -42,6 +43,8 @@ pub struct ModelRunConfig {
     /// plant without slip (Eq. 9); a skid-steered chassis turns slower than its tracks, so
     /// χ > 1 there.
     pub skid_factor: f64,
+    /// The inner loop from the SMC's accelerations to track speeds (see [`TwistLoop`]).
+    pub twist_loop: TwistLoopGains,
 }
 
 impl Default for ModelRunConfig {
@@ -58,6 +61,7 @@ impl Default for ModelRunConfig {
             settle_band: SettleBand::default(),
             payload_kg: 0.0,
             skid_factor: 1.0,
+            twist_loop: TwistLoopGains::default(),
         }
     }
 }
@@ -96,6 +100,7 @@ impl ModelRunConfig {
         self.disturbances.validate()?;
         self.arm_smc.validate()?;
         self.chassis_smc.validate()?;
+        self.twist_loop.validate()?;
         self.chassis_smc
             .check_disturbance_bound(self.disturbances.chassis_max)?;
         Ok(())
@@ -152,6 +157,12 @@ fn offset_start(r: &crate::plan::ChassisReference, e: [f64; 3]) -> ChassisState 
     }
 }
 
+/// Time constant of the low-pass on the measured sideways speed (s). The Rapier chassis'
+/// sideways speed jitters by ±5 mm/s from step to step (contact solver), which would shake
+/// the course angle by up to 0.025 rad at low speed; the drift out of a turn builds up over
+/// the corner's transitions (≈ 0.5 s), so 50 ms of lag costs little.
+pub const LATERAL_FILTER_S: f64 = 0.05;
+
 /// Both sliding-mode controllers and the track-speed integrator: one control period from a
 /// measurement and the references to a command applied to the plant. The mission's loop and
 /// [`run`] share it.
@@ -160,7 +171,9 @@ pub struct Controllers {
     arm_smc: ArmSmc,
     chassis_smc: ChassisSmc,
     dynamics: ArmDynamics,
-    integrator: SpeedIntegrator,
+    twist_loop: TwistLoop,
+    /// The measured sideways speed, low-passed (see [`LATERAL_FILTER_S`]).
+    v_lateral: f64,
     base: Vector3<f64>,
     gauge: f64,
     dt: f64,
@@ -173,13 +186,15 @@ impl Controllers {
         config: &ModelRunConfig,
         start: &Sensed,
     ) -> Result<Self, ModelSimError> {
+        let gauge = model.chassis.track_gauge * config.skid_factor;
         Ok(Self {
             arm_smc: ArmSmc::new(config.arm_smc)?,
             chassis_smc: ChassisSmc::new(config.chassis_smc)?,
             dynamics: ArmDynamics::new(model, config.payload_kg),
-            integrator: SpeedIntegrator::start(&start.chassis),
+            twist_loop: TwistLoop::start(&start.chassis, config.twist_loop, gauge),
+            v_lateral: start.v_lateral,
             base: Vector3::from(model.chassis.arm_base),
-            gauge: model.chassis.track_gauge * config.skid_factor,
+            gauge,
             dt: config.control_period_s,
             model: model.clone(),
         })
@@ -200,13 +215,20 @@ impl Controllers {
         if !(c.x.is_finite() && c.phi.is_finite() && sensed.q.iter().all(|v| v.is_finite())) {
             return Err(ModelSimError::Diverged { t });
         }
-        let chassis_out = self.chassis_smc.update(&c, cref);
+        // The SMC steers the course (see `ChassisState::along_course`); the log keeps the
+        // paper's errors, those of the chassis heading.
+        self.v_lateral +=
+            (sensed.v_lateral - self.v_lateral) * self.dt / (LATERAL_FILTER_S + self.dt);
+        let chassis_out = self
+            .chassis_smc
+            .update(&c.along_course(self.v_lateral), cref);
+        let (e_heading, _) = self.chassis_smc.errors(&c, cref);
         let arm_out = self
             .arm_smc
             .update(&self.dynamics, &sensed.q, &sensed.qd, &aref.joint);
         let tracks = self
-            .integrator
-            .step_leashed(chassis_out.accel, self.dt, self.gauge, &c);
+            .twist_loop
+            .step(chassis_out.accel, self.dt, self.gauge, &c);
         let command = Actuation {
             tau: arm_out.tau,
             chassis_accel: chassis_out.accel,
@@ -233,7 +255,7 @@ impl Controllers {
             phase: ArmPhase::Carry,
             chassis_ref: [cref.x, cref.y, cref.phi, cref.v, cref.w],
             chassis: [c.x, c.y, c.phi, c.v, c.w],
-            e: chassis_out.e,
+            e: e_heading,
             s_chassis: chassis_out.s,
             chassis_accel: chassis_out.accel,
             tracks,

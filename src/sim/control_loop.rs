@@ -32,6 +32,7 @@ impl modelsim::Plant for Plant {
                 v: s.chassis.v,
                 w: s.chassis.w,
             },
+            v_lateral: s.chassis.v_lateral,
             q: s.q,
             qd: s.qd,
         }
