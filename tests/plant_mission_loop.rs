@@ -4,11 +4,25 @@
 //! coupling, f32 physics). Prints the same table as the model-only runs.
 //! `cargo test --release --test plant_mission_loop -- --ignored --nocapture`
 //!
-//! Ignored for now, and failing: the chassis controller (Eq. 8–11) assumes no slip, and on
-//! the physics plant a skid-steer turn yields only part of the kinematic yaw rate (a turn in
-//! place ≈ 64 %, see `plant_chassis`). In the first curve the heading error grows to ≈ 0.2 rad
-//! by t ≈ 2 s, the chassis leaves the path towards the crib, and the arm meets the crib at
-//! t ≈ 3.2 s. Un-ignore when the chassis control copes with slip.
+//! Ignored for now, and failing: the chassis still loses trajectory II on this plant. What
+//! the loop has against slip (see `control::TwistLoop`, `ChassisState::along_course`): an
+//! inner loop closing on the measured speed and yaw rate with the skid factor as feed-forward,
+//! track commands limited at the drives' acceleration with the speed/yaw mix kept, and the SMC
+//! steering the course (heading + sideslip). Measured on this plant, arm in its carry pose:
+//! * skid factor 1.53–1.68 (arm pose and speed), and 7 % less speed than the tracks' mean in
+//!   a corner; the inner loop's integral covers both;
+//! * sideslip: −0.09 m/s at 0.82 m/s and 0.94 rad/s (β ≈ −6°), the ICR ahead of the centre by
+//!   ≈ L/2 · a_y/(μ g), so the heading must lead the path tangent by β in the corners;
+//! * the drives' 2 m/s² ramp is below what the reference asks of the outer track with slip:
+//!   v̇ + χ·gauge/2·ẇ_R ≈ 1 + 0.87·1.17 ≈ 2.0 m/s² on the start ramp in the first curve,
+//!   0.87·3 ≈ 2.6 m/s² in the corner transitions;
+//! * Eq. 8's sgn(e1)|σ| makes the e1 loop as stiff as |σ|/ε, and σ does not vanish in a
+//!   corner here; with the default gains (k2 = 60 1/s, ε = 5 mm) the speed loop goes
+//!   unstable in the first curve. Gains k = (4, 8, 4) 1/s, Q = 8 1/s, ε = 50 mm bring the
+//!   chassis back onto side 1 (errors of a few mm by t = 4 s) but not through the second
+//!   corner, where the tracks sit at their ramp limit and the speed falls to ≈ 0.5 m/s.
+//!
+//! Un-ignore when the chassis control holds the lap.
 
 use firetwin::modelsim::{model_plant, run, ModelRunConfig, Plant as LoopPlant, PAPER_20A};
 use firetwin::plan::{ChassisStart, Footprint, Stage1Config, Stage1Plan};
