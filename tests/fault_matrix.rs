@@ -1,0 +1,172 @@
+//! The fault matrix of issue #9: each fault injected from the scenario into the class 20A run.
+//! Every run completes with a verdict and a reason, the report and the recording hold no NaN
+//! or infinity, and the verdict is the one this table expects (with the reason it expects).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{firetwin, python_check, repo_path};
+
+/// The 20A scenario with `edit` applied, the URDF path made absolute.
+fn variant(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(repo_path("scenarios/class_20a.toml"))
+        .unwrap()
+        .replace(
+            "\"../urdf/",
+            &format!("\"{}/urdf/", env!("CARGO_MANIFEST_DIR")),
+        );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+fn appended(extra: &'static str) -> impl Fn(String) -> String {
+    move |t| format!("{t}\n{extra}")
+}
+
+/// Every number of the report is finite; `null` only where the report means "none".
+fn assert_finite(v: &serde_json::Value, at: &str) {
+    match v {
+        serde_json::Value::Number(n) => {
+            assert!(n.as_f64().is_some_and(f64::is_finite), "{at} = {n}")
+        }
+        serde_json::Value::Null => assert!(
+            at.ends_with("reignited_at_s") || at.ends_with("settle_s"),
+            "{at} is null (NaN or infinity in the report?)"
+        ),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                assert_finite(x, &format!("{at}[{i}]"));
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                assert_finite(x, &format!("{at}.{k}"));
+            }
+        }
+        _ => {}
+    }
+}
+
+struct Case {
+    name: &'static str,
+    plant: &'static str,
+    edit: Box<dyn Fn(String) -> String>,
+    verdict: &'static str,
+    reason: &'static str,
+}
+
+fn cases() -> Vec<Case> {
+    vec![
+        Case {
+            // A low-friction patch (μ = 0.15) across side 1 of the lap, on the Rapier plant
+            // (the model-only plant has no friction). Its chassis does not hold the lap yet
+            // (issue #4), so the run fails either way; what is checked is that it completes.
+            name: "low_friction_patch",
+            plant: "physics",
+            edit: Box::new(appended(
+                "[[plant.friction_patches]]\ncenter_m = [0.0, -1.12]\nhalf_extents_m = [1.2, 0.6]\nfriction = 0.15\n",
+            )),
+            verdict: "fail",
+            reason: "",
+        },
+        Case {
+            // Half the rated torque is still more than Stage I needs (peak 339 N·m of 1400).
+            name: "effort_half",
+            plant: "model",
+            edit: Box::new(appended("[faults]\neffort_scale = 0.5\n")),
+            verdict: "pass",
+            reason: "fire out",
+        },
+        Case {
+            // A fifth of the rating cannot hold the arm up (joint D needs ≈ 340 N·m): the
+            // nozzle sags off its passes and the fire survives.
+            name: "effort_fifth",
+            plant: "model",
+            edit: Box::new(appended("[faults]\neffort_scale = 0.2\n")),
+            verdict: "fail",
+            reason: "still burning",
+        },
+        Case {
+            name: "sensor_noise_and_bias",
+            plant: "model",
+            edit: Box::new(appended(
+                "[faults.sensor_noise]\nq_rad = 0.001\nqd_radps = 0.01\nchassis_xy_m = 0.005\nchassis_phi_rad = 0.002\nchassis_v_mps = 0.01\nchassis_w_radps = 0.01\n[faults.sensor_bias]\nq_rad = [0.002, -0.002, 0.002, 0.0]\nchassis_xy_m = [0.01, -0.01]\nchassis_phi_rad = 0.003\n",
+            )),
+            verdict: "pass",
+            reason: "fire out",
+        },
+        Case {
+            name: "disturbance_at_its_bounds",
+            plant: "model",
+            edit: Box::new(appended("[disturbances]\nat_bounds = true\n")),
+            verdict: "pass",
+            reason: "fire out",
+        },
+        Case {
+            name: "camera_dropout",
+            plant: "model",
+            edit: Box::new(appended("[camera]\ndropout_prob = 0.3\n")),
+            verdict: "pass",
+            reason: "fire out",
+        },
+        Case {
+            // The valve opens 1 s late: side 1's pass goes dry and the 15 s of agent run out
+            // before Stage II has finished.
+            name: "valve_one_second_late",
+            plant: "model",
+            edit: Box::new(|t: String| {
+                t.replace(
+                    "discharge_time_s = 15.0",
+                    "discharge_time_s = 15.0\nvalve_delay_s = 1.0",
+                )
+            }),
+            verdict: "fail",
+            reason: "agent exhausted",
+        },
+    ]
+}
+
+#[test]
+fn each_fault_on_the_20a_run_gives_its_expected_verdict_and_no_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut wrong = Vec::new();
+    for case in cases() {
+        let scenario = variant(dir.path(), case.name, &case.edit);
+        let rrd = dir.path().join(format!("{}.rrd", case.name));
+        let out = firetwin(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--plant",
+            case.plant,
+            "--quiet",
+            "--json",
+            "--rrd",
+            rrd.to_str().unwrap(),
+        ]);
+        let code = out.status.code();
+        assert!(
+            matches!(code, Some(0) | Some(1)),
+            "{}: exit {code:?}: {}",
+            case.name,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_finite(&report, case.name);
+        let (verdict, reason) = (
+            report["verdict"].as_str().unwrap(),
+            report["reason"].as_str().unwrap(),
+        );
+        assert!(!reason.is_empty(), "{}: no reason", case.name);
+        println!("{}: {verdict}: {reason}", case.name);
+        if verdict != case.verdict || !reason.contains(case.reason) {
+            wrong.push(format!(
+                "{}: expected {} ({}), got {verdict} ({reason})",
+                case.name, case.verdict, case.reason
+            ));
+        }
+        python_check("tests/reference/check_finite.py", &[rrd.as_os_str()]);
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
