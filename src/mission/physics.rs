@@ -33,6 +33,9 @@ pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
         control_period_s: mission.scenario.time.control_period_s,
         obstacles: obstacles(mission),
         seed: mission.scenario.seed,
+        // The robot's payload (`robot.payload_kg`), the one the controllers model: without it
+        // Eq. 7's G overshoots the wrist's gravity by the payload's and drives θ4 to its limit.
+        payload_kg: mission.run_config.payload_kg,
         ..mission.scenario.plant.clone()
     };
     let initial = InitialState {
