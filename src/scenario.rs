@@ -110,6 +110,31 @@ pub struct ChassisSpec {
     pub path: ChassisPathConfig,
     #[serde(default)]
     pub smc: ChassisSmcGains,
+    /// The chassis SMC's gains on the Rapier plant (`--plant physics`), where the tracks slip
+    /// and the drives lag; see [`ChassisSmcGains::physics`] for the design.
+    #[serde(with = "PhysicsSmcGains", default = "ChassisSmcGains::physics")]
+    pub physics_smc: ChassisSmcGains,
+}
+
+/// `[chassis.physics_smc]` reads as `[chassis.smc]` does, but a key left out takes its value
+/// from [`ChassisSmcGains::physics`], not from the model-only defaults.
+#[derive(Serialize, Deserialize)]
+#[serde(
+    remote = "ChassisSmcGains",
+    deny_unknown_fields,
+    default = "ChassisSmcGains::physics"
+)]
+struct PhysicsSmcGains {
+    k1: f64,
+    k2: f64,
+    k3: f64,
+    q1: f64,
+    q2: f64,
+    p1: f64,
+    p2: f64,
+    boundary_layer: [f64; 2],
+    offset_l_m: f64,
+    sign_width_e1_m: f64,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

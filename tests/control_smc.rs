@@ -375,3 +375,63 @@ fn along_course_turns_the_heading_by_the_sideslip() {
     assert!((c.v - (0.8f64.powi(2) + 0.09f64.powi(2)).sqrt()).abs() < 1e-12);
     assert_eq!(c.w, x.w);
 }
+
+/// `ChassisSmcGains::physics` follows its stated rule: reaching rate 1/(2.5 τ) for the Rapier
+/// plant's τ = 0.1 s, error slopes an octave below it, the on-surface lateral dynamics
+/// s² + (V + k3) s + k2 V critically damped at 0.88 m/s, boundary layers no stiffer than Q.
+#[test]
+fn physics_gains_follow_their_design_rule() {
+    let g = ChassisSmcGains::physics();
+    g.validate().expect("valid gains");
+    let tau = 0.1;
+    assert!((g.q1 - 1.0 / (2.5 * tau)).abs() < 1e-12 && g.q2 == g.q1);
+    assert!(g.k1 == g.q1 / 2.0 && g.k3 == g.q1 / 2.0);
+    let v = 0.88;
+    let discriminant = (v + g.k3).powi(2) - 4.0 * g.k2 * v;
+    assert!(discriminant.abs() < 1e-9, "discriminant {discriminant}");
+    assert!((g.p1 / g.boundary_layer[0] - g.q1).abs() < 1e-9);
+    assert!((g.p2 / g.boundary_layer[1] - g.q2).abs() < 1e-9);
+    // The disturbance bounds of the model-only plant still hold.
+    g.check_disturbance_bound(Disturbances::default().chassis_max)
+        .expect("P ≥ f_m");
+}
+
+/// `[chassis.physics_smc]` in a scenario: the table is read into the physics run's gains
+/// (the model-only gains untouched), an unknown key is refused, a bad gain is named there.
+#[test]
+fn scenario_physics_smc_table_reaches_the_physics_run() {
+    use firetwin::mission::Mission;
+    use firetwin::scenario::Scenario;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let base = std::fs::read_to_string(dir.join("class_20a.toml")).expect("shipped scenario");
+    let file = dir.join("physics_smc_test.toml");
+    let with = |table: &str| format!("{base}\n[chassis.physics_smc]\n{table}\n");
+    let prepare = |text: &str| {
+        let scenario = Scenario::parse(&file, text)?;
+        Ok::<_, Box<dyn std::error::Error>>(Mission::from_parts(
+            scenario,
+            &file,
+            RobotModel::load(DEFAULT_URDF)?,
+        )?)
+    };
+    let m = prepare(&with("k1 = 3.0")).expect("a valid table");
+    assert_eq!(m.physics_run_config.chassis_smc.k1, 3.0);
+    assert_eq!(
+        m.physics_run_config.chassis_smc.q1,
+        ChassisSmcGains::physics().q1
+    );
+    assert_eq!(m.run_config.chassis_smc, ChassisSmcGains::default());
+    let plain = prepare(&base).expect("the shipped scenario");
+    assert_eq!(
+        plain.physics_run_config.chassis_smc,
+        ChassisSmcGains::physics()
+    );
+    let unknown = prepare(&with("kk = 1.0"))
+        .err()
+        .expect("unknown key refused");
+    assert!(unknown.to_string().contains("kk"), "{unknown}");
+    let bad = prepare(&with("q1 = -1.0"))
+        .err()
+        .expect("negative gain refused");
+    assert!(bad.to_string().contains("chassis.physics_smc.q1"), "{bad}");
+}

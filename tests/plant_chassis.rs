@@ -12,6 +12,15 @@ use plant_support::{coulomb_skid_steer, model, run_holding, ComputedTorque};
 
 const G: f64 = 9.81;
 
+/// The drive tests below are written for a 2 m/s² ramp (0.44 s to 0.88 m/s, measurement
+/// windows inside it); the drive model does not depend on the value.
+fn ramp_2_mps2() -> PlantConfig {
+    PlantConfig {
+        track_max_accel_mps2: 2.0,
+        ..PlantConfig::default()
+    }
+}
+
 fn robot_mass() -> f64 {
     model()
         .urdf
@@ -70,7 +79,7 @@ impl Rig {
 /// 0.88 m/s within 1 % by 0.6 s and holding it within 1 % for 5 s, straight.
 #[test]
 fn straight_line_reaches_and_holds_0_88_mps() {
-    let mut rig = Rig::new(PlantConfig::default());
+    let mut rig = Rig::new(ramp_2_mps2());
     rig.settle(0.3);
     let t0 = rig.plant.time();
     let x0 = rig.plant.sense().chassis.x;
@@ -149,7 +158,7 @@ fn skid_steer_matches_the_coulomb_prediction() {
     for (mu, left, right) in [(0.7, -0.5, 0.5), (0.3, -0.5, 0.5), (0.7, 0.3, 0.7)] {
         let mut rig = Rig::new(PlantConfig {
             ground_friction: mu,
-            ..PlantConfig::default()
+            ..ramp_2_mps2()
         });
         rig.settle(0.3);
         let dt = rig.plant.config().control_period_s;
@@ -224,7 +233,7 @@ fn low_friction_slip_shows_as_a_gap_between_track_and_body_speed() {
     for mu in [0.1, 0.7] {
         let mut rig = Rig::new(PlantConfig {
             ground_friction: mu,
-            ..PlantConfig::default()
+            ..ramp_2_mps2()
         });
         rig.settle(0.3);
         let dt = rig.plant.config().control_period_s;
@@ -281,7 +290,7 @@ fn low_friction_slip_shows_as_a_gap_between_track_and_body_speed() {
 fn track_force_limit_caps_the_acceleration() {
     let config = PlantConfig {
         track_max_force_n: 300.0,
-        ..PlantConfig::default()
+        ..ramp_2_mps2()
     };
     let belts = 2.0
         * (config.track_belt_mass_kg
@@ -340,7 +349,7 @@ fn pushing_against_the_crib_stalls_or_spins_the_tracks() {
             arm: ArmMode::Absent,
             track_max_force_n: force,
             obstacles: vec![crib],
-            ..PlantConfig::default()
+            ..ramp_2_mps2()
         };
         let mut plant = Plant::new(&model(), &config, &InitialState::default()).unwrap();
         let cmd = TrackCommand {
@@ -413,7 +422,7 @@ fn track_shoes_hold_their_stations_and_carry_the_weight() {
     let mass = robot_mass();
     let config = PlantConfig {
         arm: ArmMode::Welded,
-        ..PlantConfig::default()
+        ..ramp_2_mps2()
     };
     let mut plant = Plant::new(&model(), &config, &InitialState::default()).unwrap();
     let mut worst: f64 = 0.0;
@@ -465,7 +474,7 @@ fn a_friction_patch_under_the_tracks_slips_like_a_slippery_floor() {
                 half_extents_m: [2.5, 2.5],
                 friction: 0.1,
             }],
-            ..PlantConfig::default()
+            ..ramp_2_mps2()
         });
         rig.settle(0.3);
         let dt = rig.plant.config().control_period_s;

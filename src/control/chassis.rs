@@ -129,6 +129,39 @@ impl Default for ChassisSmcGains {
 }
 
 impl ChassisSmcGains {
+    /// Gains for a skid-steered plant (scenario `[chassis.physics_smc]`). Design rule: keep
+    /// the SMC's bandwidth well below the lag between a commanded twist and the course it
+    /// produces, and its corrections within the drives' spare acceleration. On the Rapier
+    /// plant that lag is τ ≈ 0.1 s: the twist loop's τ ≈ 0.05 s (see [`TwistLoopGains`]) plus
+    /// the 50 ms filter on the sideslip that the course is computed from. The defaults' Q =
+    /// 20 1/s would lose atan(Qτ) ≈ 63° of phase to it; here Q·τ = 0.4 (22°):
+    ///
+    /// * Q1 = Q2 = 1/(2.5 τ) = 4 1/s;
+    /// * k1 = k3 = Q/2 = 2 1/s: the error slopes an octave below the reaching rate;
+    /// * k2 = (V + k3)² / (4V) = 2.36 1/s at V = 0.88 m/s: the lateral error on the surface,
+    ///   ë2 + (V + k3) ė2 + k2 V e2 = 0, critically damped;
+    /// * P as the defaults (the disturbance bounds do not change), Φ = P/Q, so that the
+    ///   boundary layer's slope P/Φ is no stiffer than Q;
+    /// * ε = 50 mm: the e1 loop's extra stiffness |σ|/ε stays near k1 for |σ| ≈ 0.1 m/s, the
+    ///   lateral rates of a corner entry with slip.
+    ///
+    /// A correction of a 5 cm lateral error then asks ≈ Q k2 e2 ≈ 0.5 m/s² of the tracks,
+    /// inside the ≈ 1.4 m/s² the drives have beyond what trajectory II itself asks.
+    pub fn physics() -> Self {
+        let (q, k, v) = (4.0, 2.0, 0.88);
+        let d = Self::default();
+        Self {
+            k1: k,
+            k2: (v + k) * (v + k) / (4.0 * v),
+            k3: k,
+            q1: q,
+            q2: q,
+            boundary_layer: [d.p1 / q, d.p2 / q],
+            sign_width_e1_m: 0.05,
+            ..d
+        }
+    }
+
     pub fn validate(&self) -> Result<(), ControlError> {
         let positive = [
             ("chassis.smc.k1", self.k1),
@@ -407,13 +440,15 @@ impl Default for TwistLoopGains {
     /// the integral's zero below the loop's corner. i_max: the skid factor varies by ±8 %
     /// with the arm's pose and the speed (1.53 … 1.68 measured), and a turning chassis runs
     /// up to 7 % slower than its tracks' mean; at 0.88 m/s and 1.02 rad/s (trajectory II's
-    /// corners) that is 0.06 m/s and 0.08 rad/s, doubled.
+    /// corners) that is 0.06 m/s and 0.08 rad/s, doubled. track_accel_mps2: the Rapier
+    /// plant's drive limit (`PlantConfig::track_max_accel_mps2`; the mission copies the
+    /// scenario's value).
     fn default() -> Self {
         Self {
             kp: [2.0, 2.0],
             ti_s: [0.1, 0.1],
             i_max: [0.12, 0.16],
-            track_accel_mps2: 2.0,
+            track_accel_mps2: 4.0,
             leash: [0.1, 0.2],
         }
     }

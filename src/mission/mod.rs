@@ -344,10 +344,14 @@ impl Mission {
         };
         // The skid factor belongs to the tracked chassis; the model-only plant (Eq. 9) has no
         // slip and gets its accelerations directly.
-        let physics_run_config = ModelRunConfig {
+        // The Rapier plant's chassis has its own gains, and the twist loop ramps the tracks
+        // at the plant's drive limit.
+        let mut physics_run_config = ModelRunConfig {
             skid_factor: scenario.chassis.skid_factor.0,
+            chassis_smc: scenario.chassis.physics_smc,
             ..run_config
         };
+        physics_run_config.twist_loop.track_accel_mps2 = scenario.plant.track_max_accel_mps2;
         scenario
             .faults
             .check()
@@ -360,6 +364,13 @@ impl Mission {
         run_config
             .validate()
             .map_err(|e| invalid(file, e.to_string()))?;
+        // The gain checks name `chassis.smc`; these gains come from `chassis.physics_smc`.
+        physics_run_config.validate().map_err(|e| {
+            invalid(
+                file,
+                e.to_string().replace("chassis.smc", "chassis.physics_smc"),
+            )
+        })?;
         let flow_kg_s =
             scenario.extinguisher.charge_kg.0 / scenario.extinguisher.discharge_time_s.0;
         Ok(Self {

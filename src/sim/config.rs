@@ -140,8 +140,13 @@ pub struct PlantConfig {
     pub ground_friction: f64,
     /// Friction coefficient of the obstacles (wood or steel against rubber or steel).
     pub obstacle_friction: f64,
-    /// Acceleration limit of each track drive's speed reference. 2 m/s² brings the chassis
-    /// from rest to the paper's 0.88 m/s in 0.44 s, about the paper's 0.4 s settling time.
+    /// Acceleration limit of each track drive's speed reference, sized to trajectory II with
+    /// skid-steer slip: the outer track must follow v̇ + χ·gauge/2·ẇ_R, which the path asks
+    /// at ≈ 2.0 m/s² on the start ramp into the first curve and ≈ 0.87 · 3 ≈ 2.6 m/s² in the
+    /// corner transitions (χ = 1.57), before any correction. 4 m/s² leaves ≈ 1.4 m/s² for the
+    /// controller's corrections and stays below μ g (6.9 m/s² on dry ground), so a ramp at
+    /// the limit does not break the tracks loose. With 2 m/s² the 20A lap is lost in a
+    /// corner (tests/plant_mission_loop.rs).
     pub track_max_accel_mps2: f64,
     /// Force limit of each track drive at the belt (motor torque limit / sprocket radius).
     /// 2500 N per side: about 2.2 kW at the paper's 0.88 m/s; above the friction limit of one
@@ -189,7 +194,7 @@ impl Default for PlantConfig {
             gravity_mps2: crate::robot::GRAVITY,
             ground_friction: 0.7,
             obstacle_friction: 0.5,
-            track_max_accel_mps2: 2.0,
+            track_max_accel_mps2: 4.0,
             track_max_force_n: 2500.0,
             road_wheels_per_track: 5,
             road_wheel_radius_m: 0.1,
