@@ -231,10 +231,16 @@ impl ControlMetrics {
             .rev()
             .find(|x| outside(x))
             .map(|x| x.t);
-        let settle_s = match last_outside {
-            None => Some(0.0),
-            Some(t) if t + dt <= t_k5 => Some(t + dt),
-            Some(_) => None,
+        // Settled only if some sample after the last one outside the band is inside it.
+        let t_last = samples
+            .iter()
+            .filter(|x| x.t <= t_k5)
+            .map(|x| x.t)
+            .next_back();
+        let settle_s = match (last_outside, t_last) {
+            (None, _) => Some(0.0),
+            (Some(t), Some(last)) if t < last => Some(t + dt),
+            _ => None,
         };
         let max_e = |from: f64| {
             samples
