@@ -667,14 +667,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         self.observer
             .stage(0.0, Stage::StageI, "Home: Stage I starts");
         // A first thermal frame from Home: what the camera sees of the fully involved fire.
-        if let Some(pose) = m.camera_pose(&self.chassis_motion()) {
-            let image = self
-                .camera
-                .capture(&m.fire, &self.field, &pose)
-                .expect("camera on a validated fire");
-            let flames = detect_flames(&image, &m.fire, &m.scenario.stage2.detection);
-            self.observer.camera(0.0, &image, &flames);
-        }
+        self.look();
         let mut alive = self.segment(Segment::StageI(&m.stage1));
         let stage1_samples = self.samples.len();
         let t_k1 = m.stage1.k[0].t;
@@ -690,7 +683,6 @@ impl<'a, P: Plant> Runner<'a, P> {
         let mut unreachable = 0;
         let mut detected = 0;
         if alive {
-            self.update_fire();
             let flames = self.look();
             detected = flames.len();
             let sp = &m.scenario.spray;

@@ -116,7 +116,7 @@ impl AimedSpray {
         let joint = if t < self.blend_s {
             self.to_aim.at(t)
         } else if spraying || !self.returns {
-            JointReference::hold(self.to_aim.at(self.blend_s).q)
+            JointReference::hold(self.q_aim)
         } else {
             self.back.at(t)
         };
