@@ -93,18 +93,20 @@ pub struct RobotSpec {
     /// Point mass at the nozzle (hose end, full nozzle), kg.
     #[serde(default = "zero")]
     pub payload_kg: NonNegative,
+    /// The tracked chassis' slip model, a file written by `firetwin identify-slip` (relative
+    /// to the scenario file). Without it the controllers on the Rapier plant assume tracks
+    /// that do not slip, and only their feedback answers the slip.
+    #[serde(default)]
+    pub slip_model: Option<toml::Spanned<PathBuf>>,
+    /// The model read from `slip_model` by [`Scenario::from_text`].
+    #[serde(skip)]
+    pub slip: Option<crate::control::SlipModel>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChassisSpec {
     pub speed_mps: Positive,
-    /// Skid-steer factor χ of the tracked chassis in the physics plant (track speed
-    /// difference = χ · gauge · yaw rate). Calibration: the Rapier plant turns in place at
-    /// 0.607 rad/s for ±0.5 m/s belts on the 1.05 m gauge (tests/plant_chassis.rs), i.e.
-    /// χ = 0.953 / 0.607 = 1.57, independent of the friction coefficient (Coulomb).
-    #[serde(default = "default_skid_factor")]
-    pub skid_factor: Positive,
     /// Trajectory II: standoff, ramps, clearance (`speed_mps` here is taken from above).
     #[serde(default)]
     pub path: ChassisPathConfig,
@@ -221,10 +223,6 @@ impl Default for TimeConfig {
             hold_s: None,
         }
     }
-}
-
-fn default_skid_factor() -> Positive {
-    Positive(1.57)
 }
 
 fn zero() -> NonNegative {
@@ -371,7 +369,18 @@ impl Scenario {
     /// Parses scenario text and checks that the URDF it names is a file; `file` names the
     /// scenario in errors and anchors relative paths.
     pub fn from_text(file: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let scenario = Self::parse(file, text)?;
+        let mut scenario = Self::parse(file, text)?;
+        if let Some(given) = &scenario.robot.slip_model {
+            let path = resolve(file, given.get_ref());
+            let model = std::fs::read_to_string(&path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))
+                .and_then(|t| {
+                    crate::sim::identify::SlipFile::parse(&t)
+                        .map_err(|e| format!("{}: {e}", path.display()))
+                })
+                .map_err(|e| Self::error_at(file, text, given.span(), e))?;
+            scenario.robot.slip = Some(model);
+        }
         let urdf = scenario.urdf_path(file);
         if !urdf.is_file() {
             let problem = if urdf.is_dir() {
@@ -404,15 +413,15 @@ impl Scenario {
 
     /// The URDF path as given, resolved against the scenario file's folder.
     pub fn urdf_path(&self, scenario_file: &Path) -> PathBuf {
-        let given = self.robot.urdf.get_ref();
-        if given.is_absolute() {
-            given.clone()
-        } else {
-            scenario_file
-                .parent()
-                .unwrap_or_else(|| Path::new("."))
-                .join(given)
-        }
+        resolve(scenario_file, self.robot.urdf.get_ref())
+    }
+
+    /// The slip model's path, if given, resolved against the scenario file's folder.
+    pub fn slip_model_path(&self, scenario_file: &Path) -> Option<PathBuf> {
+        self.robot
+            .slip_model
+            .as_ref()
+            .map(|p| resolve(scenario_file, p.get_ref()))
     }
 
     /// An error about a value whose span is known (post-parse checks).
@@ -423,6 +432,18 @@ impl Scenario {
         message: impl Into<String>,
     ) -> ScenarioError {
         invalid(file, text, Some(span), message.into())
+    }
+}
+
+/// A path from a scenario, relative to the scenario file's folder unless absolute.
+fn resolve(scenario_file: &Path, given: &Path) -> PathBuf {
+    if given.is_absolute() {
+        given.to_path_buf()
+    } else {
+        scenario_file
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(given)
     }
 }
 

@@ -2,6 +2,7 @@
 //! 2 bad input or usage.
 
 mod dynamics;
+mod identify;
 mod inspect;
 pub mod run;
 mod sweep;
@@ -36,6 +37,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the JSON files of a sharded sweep into the unsharded result.
     SweepMerge(sweep::MergeArgs),
+    /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
+    IdentifySlip(identify::Args),
 }
 
 /// A failure that ends the command with exit code 2.
@@ -66,6 +69,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::SweepMerge(args) => sweep::merge(&args),
+        Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
     }
 }
 

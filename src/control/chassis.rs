@@ -78,6 +78,7 @@ use serde::{Deserialize, Serialize};
 
 use super::arm::sat;
 use super::error::ControlError;
+use super::slip::SlipModel;
 use crate::plan::path::wrap_angle;
 use crate::plan::ChassisReference;
 
@@ -237,7 +238,7 @@ pub struct ChassisState {
 
 /// Below this forward speed the sideslip angle is faded out (m/s): atan(v_lat / v) is
 /// ill-defined at rest, and a chassis this slow hardly drifts (a few mm/s, measured).
-pub const COURSE_MIN_SPEED_MPS: f64 = 0.2;
+pub const COURSE_MIN_SPEED_MPS: f64 = super::slip::SIDESLIP_MIN_SPEED_MPS;
 
 impl ChassisState {
     /// The chassis seen as a unicycle that moves along its velocity: heading turned by the
@@ -509,30 +510,41 @@ pub struct TwistLoop {
 
 impl TwistLoop {
     /// Starts from the measured twist with an empty integral.
-    pub fn start(state: &ChassisState, gains: TwistLoopGains, gauge: f64) -> Self {
+    pub fn start(state: &ChassisState, gains: TwistLoopGains, slip: &SlipModel) -> Self {
         Self {
             desired: SpeedIntegrator::start(state),
             integral: [0.0; 2],
-            tracks: TrackSpeeds::from_twist(state.v, state.w, gauge),
+            tracks: slip.track_speeds(state.v, state.w),
             gains,
         }
     }
 
     /// One control period: the track speeds to command.
+    ///
+    /// `accel` are the SMC's accelerations of the chassis' course (speed along the course and
+    /// course rate), `measured` the measured chassis along its course (its yaw rate is the
+    /// body's), and `ff` the slip model's sideslip along the reference: the body must turn at
+    /// the course rate less the sideslip's rate, and run at the course speed times cos β.
     pub fn step(
         &mut self,
         accel: [f64; 2],
         dt: f64,
-        gauge: f64,
+        slip: &SlipModel,
         measured: &ChassisState,
+        ff: &SideslipFeedForward,
     ) -> TrackSpeeds {
         let g = self.gains;
         let d = &mut self.desired;
+        let w_course = measured.w + ff.rate;
         d.v = (d.v + accel[0] * dt).clamp(measured.v - g.leash[0], measured.v + g.leash[0]);
-        d.w = (d.w + accel[1] * dt).clamp(measured.w - g.leash[1], measured.w + g.leash[1]);
-        let err = [d.v - measured.v, d.w - measured.w];
+        d.w = (d.w + accel[1] * dt).clamp(w_course - g.leash[1], w_course + g.leash[1]);
+        let err = [d.v - measured.v, d.w - w_course];
         let cmd: [f64; 2] = std::array::from_fn(|i| g.kp[i] * err[i] + self.integral[i]);
-        let want = TrackSpeeds::from_twist(self.desired.v + cmd[0], self.desired.w + cmd[1], gauge);
+        let cos_beta = ff.angle.cos();
+        let want = slip.track_speeds(
+            (self.desired.v + cmd[0]) * cos_beta,
+            self.desired.w - ff.rate + cmd[1],
+        );
         let (dl, dr) = (want.left - self.tracks.left, want.right - self.tracks.right);
         let room = g.track_accel_mps2 * dt;
         let scale = if g.track_accel_mps2 > 0.0 && dl.abs().max(dr.abs()) > room {
@@ -552,5 +564,36 @@ impl TwistLoop {
             }
         }
         self.tracks
+    }
+}
+
+/// The slip model's sideslip along the chassis reference: what the body's heading must lead
+/// (or lag) the course by, and how fast that changes.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SideslipFeedForward {
+    /// β (rad): course = heading + β.
+    pub angle: f64,
+    /// β̇ (rad/s).
+    pub rate: f64,
+}
+
+impl SideslipFeedForward {
+    /// The chassis seen along the course this sideslip gives it: heading + β, and the
+    /// speed along that course whose forward part is the measured forward speed.
+    pub fn course_of(&self, state: &ChassisState) -> ChassisState {
+        ChassisState {
+            phi: state.phi + self.angle,
+            v: state.v / self.angle.cos(),
+            ..*state
+        }
+    }
+
+    /// The model's sideslip at the reference's speed and yaw rate, and its rate along the
+    /// reference's accelerations.
+    pub fn along(slip: &SlipModel, r: &ChassisReference) -> Self {
+        Self {
+            angle: slip.sideslip(r.v, r.w),
+            rate: slip.sideslip_rate(r.v, r.w, r.v_dot, r.w_dot),
+        }
     }
 }

@@ -342,12 +342,12 @@ impl Mission {
             payload_kg,
             ..ModelRunConfig::default()
         };
-        // The skid factor belongs to the tracked chassis; the model-only plant (Eq. 9) has no
+        // The slip model belongs to the tracked chassis; the model-only plant (Eq. 9) has no
         // slip and gets its accelerations directly.
         // The Rapier plant's chassis has its own gains, and the twist loop ramps the tracks
         // at the plant's drive limit.
         let mut physics_run_config = ModelRunConfig {
-            skid_factor: scenario.chassis.skid_factor.0,
+            slip: scenario.robot.slip,
             chassis_smc: scenario.chassis.physics_smc,
             ..run_config
         };
@@ -517,17 +517,27 @@ impl<'a, P: Plant> Runner<'a, P> {
                 return false;
             }
             let local = k as f64 * self.dt;
-            let Ok(reference) = segment.at(&self.m.model, local) else {
-                self.ending = Some(Ending::Diverged);
-                return false;
-            };
-            self.last_reference = reference.chassis;
             let sensed = self.plant.sense();
             let read = if self.m.scenario.faults.sensors_exact() {
                 sensed
             } else {
                 self.sensors.read(&sensed)
             };
+            // The nozzle compensates the chassis as the controllers see it.
+            let actual = ChassisMotion {
+                x: read.chassis.x,
+                y: read.chassis.y,
+                phi: read.chassis.phi,
+                v: read.chassis.v,
+                w: read.chassis.w,
+                v_lat: read.v_lateral,
+                ..ChassisMotion::default()
+            };
+            let Ok(reference) = segment.at(&self.m.model, local, Some(&actual)) else {
+                self.ending = Some(Ending::Diverged);
+                return false;
+            };
+            self.last_reference = reference.chassis;
             let mut sample = match self.controllers.step(
                 self.t,
                 &read,

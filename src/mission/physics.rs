@@ -29,7 +29,34 @@ fn obstacles(mission: &Mission) -> Vec<Obstacle> {
 pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
     let home = mission.stage1.chassis_reference(0.0);
     let q = mission.stage1.q_carry;
-    let config = PlantConfig {
+    let config = plant_config(mission);
+    let initial = InitialState {
+        chassis_x_m: home.x,
+        chassis_y_m: home.y,
+        chassis_phi_rad: home.phi,
+        q_rad: [q[0], q[1], q[2], q[3]],
+    };
+    sim::Plant::new(&actuated_model(mission), &config, &initial).map_err(|e| {
+        MissionError::Invalid {
+            file: mission.scenario_path.clone(),
+            message: format!("plant: {e}"),
+        }
+    })
+}
+
+/// The robot as the plant has it: actuators that deliver less than their rating
+/// (`faults.effort_scale`).
+pub fn actuated_model(mission: &Mission) -> crate::robot::RobotModel {
+    let mut model = mission.model.clone();
+    let scale = mission.scenario.faults.effort_scale;
+    model.limits.tau_max = model.limits.tau_max.map(|t| t * scale);
+    model
+}
+
+/// The scenario's `[plant]` with what the mission sets: the control period, the seed, the
+/// fire's solid parts and the robot's payload.
+pub fn plant_config(mission: &Mission) -> PlantConfig {
+    PlantConfig {
         control_period_s: mission.scenario.time.control_period_s,
         obstacles: obstacles(mission),
         seed: mission.scenario.seed,
@@ -37,19 +64,5 @@ pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
         // Eq. 7's G overshoots the wrist's gravity by the payload's and drives θ4 to its limit.
         payload_kg: mission.run_config.payload_kg,
         ..mission.scenario.plant.clone()
-    };
-    let initial = InitialState {
-        chassis_x_m: home.x,
-        chassis_y_m: home.y,
-        chassis_phi_rad: home.phi,
-        q_rad: [q[0], q[1], q[2], q[3]],
-    };
-    // Actuators that deliver less than their rating (`faults.effort_scale`).
-    let mut model = mission.model.clone();
-    let scale = mission.scenario.faults.effort_scale;
-    model.limits.tau_max = model.limits.tau_max.map(|t| t * scale);
-    sim::Plant::new(&model, &config, &initial).map_err(|e| MissionError::Invalid {
-        file: mission.scenario_path.clone(),
-        message: format!("plant: {e}"),
-    })
+    }
 }

@@ -6,8 +6,8 @@ use nalgebra::{Point3, Vector4};
 
 use crate::plan::stage1::Quintic;
 use crate::plan::{
-    ArmPhase, ArmSample, ChassisReference, ChassisTrajectory, JointReference, SpeedProfile,
-    Stage1Plan,
+    ArmPhase, ArmSample, ChassisMotion, ChassisReference, ChassisTrajectory, JointReference,
+    SpeedProfile, Stage1Plan,
 };
 use crate::robot::{IkError, RobotModel};
 
@@ -215,13 +215,31 @@ impl Segment<'_> {
         }
     }
 
-    /// References at local time `t` (0 at the segment's start).
-    pub fn at(&self, model: &RobotModel, t: f64) -> Result<Reference, IkError> {
+    /// References at local time `t` (0 at the segment's start). With `actual`, the sensed
+    /// chassis (its accelerations are taken from the reference), Stage I's arm reference
+    /// compensates the chassis' error (see [`Stage1Plan::arm_reference_compensated`]).
+    pub fn at(
+        &self,
+        model: &RobotModel,
+        t: f64,
+        actual: Option<&ChassisMotion>,
+    ) -> Result<Reference, IkError> {
         Ok(match self {
             Segment::StageI(plan) => {
-                let arm = plan.arm_reference(model, t)?;
+                let chassis = plan.chassis_reference(t);
+                let arm = match actual {
+                    Some(a) => {
+                        let motion = ChassisMotion {
+                            v_dot: chassis.v_dot,
+                            w_dot: chassis.w_dot,
+                            ..*a
+                        };
+                        plan.arm_reference_compensated(model, t, &motion)?
+                    }
+                    None => plan.arm_reference(model, t)?,
+                };
                 Reference {
-                    chassis: plan.chassis_reference(t),
+                    chassis,
                     valve_open: matches!(arm.phase, ArmPhase::Pass(_)),
                     arm,
                 }

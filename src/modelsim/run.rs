@@ -9,8 +9,8 @@ use super::error::ModelSimError;
 use super::metrics::{ControlMetrics, SettleBand};
 use super::plant::{Actuation, ModelPlant, Plant, Sensed};
 use crate::control::{
-    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, TrackSpeeds, TwistLoop,
-    TwistLoopGains,
+    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, SideslipFeedForward,
+    SlipModel, TrackSpeeds, TwistLoop, TwistLoopGains,
 };
 use crate::plan::{
     ArmPhase, ArmSample, ChassisMotion, ChassisReference, Footprint, Stage1Config, Stage1Plan,
@@ -39,10 +39,9 @@ pub struct ModelRunConfig {
     pub settle_band: SettleBand,
     /// Payload at the nozzle, in both the plant and the controller's model (kg).
     pub payload_kg: f64,
-    /// Skid-steer factor χ: the track speeds for a yaw rate w differ by χ·gauge·w. 1 for a
-    /// plant without slip (Eq. 9); a skid-steered chassis turns slower than its tracks, so
-    /// χ > 1 there.
-    pub skid_factor: f64,
+    /// The chassis' slip model (track speeds for a twist, sideslip); `None`: a chassis that
+    /// does not slip (Eq. 9), whose tracks sit at the URDF's gauge.
+    pub slip: Option<SlipModel>,
     /// The inner loop from the SMC's accelerations to track speeds (see [`TwistLoop`]).
     pub twist_loop: TwistLoopGains,
 }
@@ -60,7 +59,7 @@ impl Default for ModelRunConfig {
             saturate_torque: true,
             settle_band: SettleBand::default(),
             payload_kg: 0.0,
-            skid_factor: 1.0,
+            slip: None,
             twist_loop: TwistLoopGains::default(),
         }
     }
@@ -101,6 +100,9 @@ impl ModelRunConfig {
         self.arm_smc.validate()?;
         self.chassis_smc.validate()?;
         self.twist_loop.validate()?;
+        if let Some(slip) = &self.slip {
+            slip.validate("chassis.slip_model")?;
+        }
         self.chassis_smc
             .check_disturbance_bound(self.disturbances.chassis_max)?;
         Ok(())
@@ -115,7 +117,14 @@ pub struct Sample {
     /// Reference and measured chassis [x, y, φ, v, w].
     pub chassis_ref: [f64; 5],
     pub chassis: [f64; 5],
+    /// The chassis controller's errors e1, e2 (m), e3 (rad): against the chassis' course,
+    /// its heading turned by the slip model's sideslip (the heading itself without slip).
     pub e: [f64; 3],
+    /// The sideslip angle measured (atan of the sideways over the forward speed, rad; 0
+    /// below [`crate::control::slip::SIDESLIP_MIN_SPEED_MPS`]) and the one the slip model
+    /// predicts from the measured twist.
+    pub sideslip: f64,
+    pub sideslip_model: f64,
     pub s_chassis: [f64; 2],
     pub chassis_accel: [f64; 2],
     pub tracks: TrackSpeeds,
@@ -157,12 +166,6 @@ fn offset_start(r: &crate::plan::ChassisReference, e: [f64; 3]) -> ChassisState 
     }
 }
 
-/// Time constant of the low-pass on the measured sideways speed (s). The Rapier chassis'
-/// sideways speed jitters by ±5 mm/s from step to step (contact solver), which would shake
-/// the course angle by up to 0.025 rad at low speed; the drift out of a turn builds up over
-/// the corner's transitions (≈ 0.5 s), so 50 ms of lag costs little.
-pub const LATERAL_FILTER_S: f64 = 0.05;
-
 /// Both sliding-mode controllers and the track-speed integrator: one control period from a
 /// measurement and the references to a command applied to the plant. The mission's loop and
 /// [`run`] share it.
@@ -172,10 +175,8 @@ pub struct Controllers {
     chassis_smc: ChassisSmc,
     dynamics: ArmDynamics,
     twist_loop: TwistLoop,
-    /// The measured sideways speed, low-passed (see [`LATERAL_FILTER_S`]).
-    v_lateral: f64,
+    slip: SlipModel,
     base: Vector3<f64>,
-    gauge: f64,
     dt: f64,
     model: RobotModel,
 }
@@ -186,15 +187,16 @@ impl Controllers {
         config: &ModelRunConfig,
         start: &Sensed,
     ) -> Result<Self, ModelSimError> {
-        let gauge = model.chassis.track_gauge * config.skid_factor;
+        let slip = config
+            .slip
+            .unwrap_or_else(|| SlipModel::no_slip(model.chassis.track_gauge));
         Ok(Self {
             arm_smc: ArmSmc::new(config.arm_smc)?,
             chassis_smc: ChassisSmc::new(config.chassis_smc)?,
             dynamics: ArmDynamics::new(model, config.payload_kg),
-            twist_loop: TwistLoop::start(&start.chassis, config.twist_loop, gauge),
-            v_lateral: start.v_lateral,
+            twist_loop: TwistLoop::start(&start.chassis, config.twist_loop, &slip),
+            slip,
             base: Vector3::from(model.chassis.arm_base),
-            gauge,
             dt: config.control_period_s,
             model: model.clone(),
         })
@@ -215,20 +217,20 @@ impl Controllers {
         if !(c.x.is_finite() && c.phi.is_finite() && sensed.q.iter().all(|v| v.is_finite())) {
             return Err(ModelSimError::Diverged { t });
         }
-        // The SMC steers the course (see `ChassisState::along_course`); the log keeps the
-        // paper's errors, those of the chassis heading.
-        self.v_lateral +=
-            (sensed.v_lateral - self.v_lateral) * self.dt / (LATERAL_FILTER_S + self.dt);
-        let chassis_out = self
-            .chassis_smc
-            .update(&c.along_course(self.v_lateral), cref);
-        let (e_heading, _) = self.chassis_smc.errors(&c, cref);
+        // The SMC steers the course: the heading turned by the sideslip the slip model
+        // predicts along the reference (not at the measured twist: a harder turn drifts more,
+        // so the course would answer a yaw-rate command first the wrong way); the twist loop
+        // turns the body so that the course follows, the sideslip's rate fed forward. What
+        // the model gets wrong shows in e2 and the SMC corrects it.
+        let ff = SideslipFeedForward::along(&self.slip, cref);
+        let course = ff.course_of(&c);
+        let chassis_out = self.chassis_smc.update(&course, cref);
         let arm_out = self
             .arm_smc
             .update(&self.dynamics, &sensed.q, &sensed.qd, &aref.joint);
         let tracks = self
             .twist_loop
-            .step(chassis_out.accel, self.dt, self.gauge, &c);
+            .step(chassis_out.accel, self.dt, &self.slip, &course, &ff);
         let command = Actuation {
             tau: arm_out.tau,
             chassis_accel: chassis_out.accel,
@@ -255,7 +257,10 @@ impl Controllers {
             phase: ArmPhase::Carry,
             chassis_ref: [cref.x, cref.y, cref.phi, cref.v, cref.w],
             chassis: [c.x, c.y, c.phi, c.v, c.w],
-            e: e_heading,
+            e: chassis_out.e,
+            sideslip: (sensed.v_lateral / c.v.max(crate::control::slip::SIDESLIP_MIN_SPEED_MPS))
+                .atan(),
+            sideslip_model: course.phi - c.phi,
             s_chassis: chassis_out.s,
             chassis_accel: chassis_out.accel,
             tracks,

@@ -42,6 +42,9 @@ pub struct ChassisMotion {
     pub w: f64,
     pub v_dot: f64,
     pub w_dot: f64,
+    /// Sideways speed of the origin (m/s, + left): zero on a reference, the drift of a
+    /// skid-steered chassis when measured. Its rate is taken as zero.
+    pub v_lat: f64,
 }
 
 impl From<&super::ChassisReference> for ChassisMotion {
@@ -54,6 +57,7 @@ impl From<&super::ChassisReference> for ChassisMotion {
             w: r.w,
             v_dot: r.v_dot,
             w_dot: r.w_dot,
+            v_lat: 0.0,
         }
     }
 }
@@ -109,10 +113,12 @@ pub fn target_in_arm_frame(
 ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let (s, c) = chassis.phi.sin_cos();
     let centre = Vector3::new(chassis.x, chassis.y, 0.0);
-    let c_dot = Vector3::new(chassis.v * c, chassis.v * s, 0.0);
+    let (v, u, w) = (chassis.v, chassis.v_lat, chassis.w);
+    let c_dot = Vector3::new(v * c - u * s, v * s + u * c, 0.0);
+    // d/dt of v·fwd + u·left with u̇ = 0: v̇·fwd + v w·left − u w·fwd.
     let c_ddot = Vector3::new(
-        chassis.v_dot * c - chassis.v * chassis.w * s,
-        chassis.v_dot * s + chassis.v * chassis.w * c,
+        (chassis.v_dot - u * w) * c - v * w * s,
+        (chassis.v_dot - u * w) * s + v * w * c,
         0.0,
     );
     let omega = Vector3::new(0.0, 0.0, chassis.w);

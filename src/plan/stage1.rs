@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use super::chassis::{ChassisPathConfig, ChassisReference, ChassisTrajectory};
 use super::error::PlanError;
 use super::footprint::Footprint;
-use super::joint_ref::{joint_reference, ChassisMotion, JointReference};
+use super::joint_ref::{joint_reference, ChassisMotion, JointReference, NozzleTarget};
 use super::nozzle::{NozzlePass, PassConfig, PassPath};
 use super::profile::SpeedProfile;
 use crate::robot::kinematics::Q_NAMES;
@@ -363,6 +363,99 @@ impl Stage1Plan {
             phase,
             joint,
             nozzle_target,
+        })
+    }
+
+    /// The arm reference at time t for the chassis as it actually moves (`actual`, e.g. the
+    /// sensed pose and twist with the reference's accelerations): the nozzle compensates the
+    /// chassis' error, so that it follows its planned path in the world.
+    ///
+    /// During a pass q_R is solved from the pass's world target and `actual` (exact q̇_R,
+    /// q̈_R for that motion). Outside the passes the planned joint reference is carried to
+    /// the world with the reference chassis and solved back from `actual`. The compensation
+    /// is blended in over each approach and out over each return with a quintic smoothstep
+    /// w(τ) (zero rate and acceleration at both ends), so that the reference has no step:
+    /// q = q_plan + w (q_comp − q_plan), with q̇ and q̈ by the product rule. In the carry
+    /// pose the arm is left alone.
+    pub fn arm_reference_compensated(
+        &self,
+        model: &RobotModel,
+        t: f64,
+        actual: &ChassisMotion,
+    ) -> Result<ArmSample, IkError> {
+        let plan = self.arm_sample(model, t, false)?;
+        let (w, wd, wdd) = self.compensation_weight(plan.phase, t);
+        if w == 0.0 && wd == 0.0 && wdd == 0.0 {
+            return Ok(plan);
+        }
+        let target = match plan.phase {
+            ArmPhase::Pass(i) => self.passes[i - 1].target(t),
+            _ => self.planned_world_target(model, t)?,
+        };
+        let comp = joint_reference(model, actual, &target, false)?;
+        let p = &plan.joint;
+        let dq = comp.q - p.q;
+        let dqd = comp.qd - p.qd;
+        let dqdd = comp.qdd - p.qdd;
+        Ok(ArmSample {
+            joint: JointReference {
+                q: p.q + w * dq,
+                qd: p.qd + w * dqd + wd * dq,
+                qdd: p.qdd + w * dqdd + 2.0 * wd * dqd + wdd * dq,
+            },
+            ..plan
+        })
+    }
+
+    /// The compensation's weight and its first two time derivatives at time t.
+    fn compensation_weight(&self, phase: ArmPhase, t: f64) -> (f64, f64, f64) {
+        // Quintic smoothstep over [t0, t0 + d], rising (or falling).
+        let step = |t0: f64, d: f64, rising: bool| {
+            let u = ((t - t0) / d).clamp(0.0, 1.0);
+            let w = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+            let wd = 30.0 * u * u * (1.0 - u) * (1.0 - u) / d;
+            let wdd = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (d * d);
+            if rising {
+                (w, wd, wdd)
+            } else {
+                (1.0 - w, -wd, -wdd)
+            }
+        };
+        match phase {
+            ArmPhase::Carry => (0.0, 0.0, 0.0),
+            ArmPhase::Pass(_) => (1.0, 0.0, 0.0),
+            ArmPhase::Approach(i) => {
+                let tm = &self.timing[i - 1];
+                step(tm.t_k, tm.t_pass_start - tm.t_k, true)
+            }
+            ArmPhase::Return(i) => {
+                let tm = &self.timing[i - 1];
+                step(tm.t_pass_end, tm.t_return_end - tm.t_pass_end, false)
+            }
+        }
+    }
+
+    /// Where the planned joint reference puts the nozzle in the world with the chassis on its
+    /// reference, with its velocity and acceleration (central differences of the plan, which
+    /// is C² and free of measurement noise) and its pitch.
+    fn planned_world_target(&self, model: &RobotModel, t: f64) -> Result<NozzleTarget, IkError> {
+        const H: f64 = 1e-3;
+        let base = Vector3::from(model.chassis.arm_base);
+        let at = |t: f64| -> Result<(Vector3<f64>, f64), IkError> {
+            let joint = self.arm_sample(model, t, false)?.joint;
+            let motion = ChassisMotion::from(&self.chassis.reference(t));
+            Ok((motion.to_world(&base, &model.fk(&joint.q)), -joint.q[3]))
+        };
+        let (p0, pitch0) = at(t)?;
+        let (pm, pitch_m) = at(t - H)?;
+        let (pp, pitch_p) = at(t + H)?;
+        Ok(NozzleTarget {
+            p: p0,
+            v: (pp - pm) / (2.0 * H),
+            a: (pp - 2.0 * p0 + pm) / (H * H),
+            pitch: pitch0,
+            pitch_rate: (pitch_p - pitch_m) / (2.0 * H),
+            pitch_acc: (pitch_p - 2.0 * pitch0 + pitch_m) / (H * H),
         })
     }
 

@@ -35,6 +35,7 @@ pub mod config;
 pub mod control_loop;
 mod convert;
 pub mod error;
+pub mod identify;
 pub mod plant;
 pub mod sensors;
 pub mod tracks;
