@@ -9,6 +9,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use firetwin::mission::physics::PlantKind;
 use firetwin::sweep::Sweep;
 use indicatif::ProgressBar;
 
@@ -18,7 +19,7 @@ fn sweep_jobs(c: &mut Criterion) {
         "arm.a3=1.5:1.7:4".to_string(),
         "chassis.speed_mps=0.8:0.88:2".to_string(),
     ];
-    let sweep = Sweep::new(&scenario, &sets).expect("the sweep is valid");
+    let sweep = Sweep::new(&scenario, &sets, PlantKind::Model).expect("the sweep is valid");
     let variants: Vec<usize> = (0..sweep.count()).collect();
     assert_eq!(variants.len(), 8);
     let mut group = c.benchmark_group("sweep of 8 missions");

@@ -51,10 +51,16 @@ pub struct Timing {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ChassisTracking {
+    /// The chassis controller's errors; e3 is against the course it steers (the heading plus
+    /// the slip model's sideslip; the heading itself on a chassis without slip model).
     pub max_e1_mm: f64,
     pub max_e2_mm: f64,
     pub max_e3_deg: f64,
+    /// When the errors entered `settle_band` for the rest of Stage I (null: never).
     pub settle_s: Option<f64>,
+    pub settle_band: crate::modelsim::SettleBand,
+    /// The largest measured sideslip angle (°): how far the chassis drifted off its heading.
+    pub max_sideslip_deg: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -173,6 +179,8 @@ impl Report {
                 max_e2_mm: c.max_e2_mm,
                 max_e3_deg: c.max_e3_deg,
                 settle_s: c.settle_s,
+                settle_band: c.settle_band,
+                max_sideslip_deg: c.max_sideslip_deg,
             },
             arm_tracking: ArmTracking {
                 mean_abs_mm: a.mean_abs_mm,
@@ -300,8 +308,17 @@ impl Report {
             .map_or("never".to_string(), |s| format!("{s:.3}"));
         let _ = writeln!(
             out,
-            "  settle (s)            {:>10} {:>10.3}",
-            settle, p.settle_s
+            "  settle (s)            {:>10} {:>10.3}   band {} mm / {} mm / {}°",
+            settle,
+            p.settle_s,
+            1e3 * c.settle_band.e1_m,
+            1e3 * c.settle_band.e2_m,
+            c.settle_band.e3_deg
+        );
+        let _ = writeln!(
+            out,
+            "  max sideslip (°)      {:>10.3}          —   (measured; e3 is against heading + modelled sideslip)",
+            c.max_sideslip_deg
         );
         let _ = writeln!(
             out,

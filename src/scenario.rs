@@ -98,7 +98,7 @@ pub struct RobotSpec {
     /// that do not slip, and only their feedback answers the slip.
     #[serde(default)]
     pub slip_model: Option<toml::Spanned<PathBuf>>,
-    /// The model read from `slip_model` by [`Scenario::from_text`].
+    /// The model read from `slip_model` by [`Scenario::load_slip_model`].
     #[serde(skip)]
     pub slip: Option<crate::control::SlipModel>,
 }
@@ -369,18 +369,7 @@ impl Scenario {
     /// Parses scenario text and checks that the URDF it names is a file; `file` names the
     /// scenario in errors and anchors relative paths.
     pub fn from_text(file: &Path, text: &str) -> Result<Self, ScenarioError> {
-        let mut scenario = Self::parse(file, text)?;
-        if let Some(given) = &scenario.robot.slip_model {
-            let path = resolve(file, given.get_ref());
-            let model = std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))
-                .and_then(|t| {
-                    crate::sim::identify::SlipFile::parse(&t)
-                        .map_err(|e| format!("{}: {e}", path.display()))
-                })
-                .map_err(|e| Self::error_at(file, text, given.span(), e))?;
-            scenario.robot.slip = Some(model);
-        }
+        let scenario = Self::parse(file, text)?;
         let urdf = scenario.urdf_path(file);
         if !urdf.is_file() {
             let problem = if urdf.is_dir() {
@@ -414,6 +403,24 @@ impl Scenario {
     /// The URDF path as given, resolved against the scenario file's folder.
     pub fn urdf_path(&self, scenario_file: &Path) -> PathBuf {
         resolve(scenario_file, self.robot.urdf.get_ref())
+    }
+
+    /// Reads the slip model that `robot.slip_model` names (if it names one) into
+    /// `robot.slip`; `file` and `text` are the scenario's, for the error's line.
+    pub fn load_slip_model(&mut self, file: &Path, text: &str) -> Result<(), ScenarioError> {
+        let Some(given) = &self.robot.slip_model else {
+            return Ok(());
+        };
+        let path = resolve(file, given.get_ref());
+        let model = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))
+            .and_then(|t| {
+                crate::sim::identify::SlipFile::parse(&t)
+                    .map_err(|e| format!("{}: {e}", path.display()))
+            })
+            .map_err(|e| Self::error_at(file, text, given.span(), e))?;
+        self.robot.slip = Some(model);
+        Ok(())
     }
 
     /// The slip model's path, if given, resolved against the scenario file's folder.

@@ -137,10 +137,20 @@ fn every_malformed_urdf_named_by_a_scenario_exits_2_and_writes_nothing() {
         let file = urdf.display().to_string();
         let work = tempfile::tempdir().unwrap();
         let scenario = work.path().join("scenario.toml");
-        let text = shipped.replace(
-            "\"../urdf/fire_manipulator.urdf\"",
-            &format!("{:?}", urdf.to_str().unwrap()),
-        );
+        let text = shipped
+            .replace(
+                "\"../urdf/fire_manipulator.urdf\"",
+                &format!("{:?}", urdf.to_str().unwrap()),
+            )
+            .replace(
+                "\"../urdf/fire_manipulator.slip.toml\"",
+                &format!(
+                    "{:?}",
+                    repo_path("urdf/fire_manipulator.slip.toml")
+                        .to_str()
+                        .unwrap()
+                ),
+            );
         assert_ne!(text, shipped);
         std::fs::write(&scenario, text).unwrap();
         let stderr = refused(&file, &run_in(work.path(), &scenario, "model"));

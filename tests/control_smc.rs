@@ -6,7 +6,8 @@ use proptest::prelude::*;
 
 use firetwin::control::{
     sat, ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, ChatterMeter,
-    ControlError, SpeedIntegrator, TrackSpeeds, TwistLoop, TwistLoopGains,
+    ControlError, SideslipFeedForward, SlipModel, SpeedIntegrator, TrackSpeeds, TwistLoop,
+    TwistLoopGains,
 };
 use firetwin::modelsim::{Disturbances, ModelRunConfig, ModelSimError};
 use firetwin::plan::{ChassisReference, Footprint, JointReference, Stage1Config, Stage1Plan};
@@ -316,12 +317,13 @@ fn twist_loop_closes_on_the_measured_twist() {
     let gauge = model().chassis.track_gauge;
     let gains = TwistLoopGains::default();
     let mut state = ChassisState::default();
-    let mut lp = TwistLoop::start(&state, gains, 1.57 * gauge);
+    let slip = SlipModel::no_slip(1.57 * gauge);
+    let mut lp = TwistLoop::start(&state, gains, &slip);
     let (dt, tau) = (0.001, 0.05);
     for k in 0..3000 {
         // Ramp to 0.88 m/s and 1.02 rad/s (a trajectory II corner) at 1 m/s², 1 rad/s².
         let accel = if k < 1000 { [0.88, 1.02] } else { [0.0, 0.0] };
-        let t = lp.step(accel, dt, 1.57 * gauge, &state);
+        let t = lp.step(accel, dt, &slip, &state, &SideslipFeedForward::default());
         let (v_ss, w_ss) = (
             0.9 * 0.5 * (t.left + t.right),
             (t.right - t.left) / (1.66 * gauge),
@@ -345,8 +347,15 @@ fn twist_loop_keeps_the_mix_at_the_drive_limit() {
     let gauge = model().chassis.track_gauge;
     let gains = TwistLoopGains::default();
     let state = ChassisState::default();
-    let mut lp = TwistLoop::start(&state, gains, gauge);
-    let t = lp.step([50.0, 100.0], 0.001, gauge, &state);
+    let slip = SlipModel::no_slip(gauge);
+    let mut lp = TwistLoop::start(&state, gains, &slip);
+    let t = lp.step(
+        [50.0, 100.0],
+        0.001,
+        &slip,
+        &state,
+        &SideslipFeedForward::default(),
+    );
     let room = gains.track_accel_mps2 * 0.001;
     assert!(
         (t.left.abs().max(t.right.abs()) - room).abs() < 1e-12,

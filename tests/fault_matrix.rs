@@ -55,21 +55,30 @@ struct Case {
     edit: Box<dyn Fn(String) -> String>,
     verdict: &'static str,
     reason: &'static str,
+    /// Report figures the fault must drive at least this far (the clean physics 20A run has
+    /// max e1 3.7 mm and a largest sideslip of 12.8°).
+    shows: &'static [(&'static str, f64)],
 }
 
 fn cases() -> Vec<Case> {
     vec![
         Case {
             // A low-friction patch (μ = 0.15) across side 1 of the lap, on the Rapier plant
-            // (the model-only plant has no friction). Its chassis does not hold the lap yet
-            // (issue #4), so the run fails either way; what is checked is that it completes.
+            // (the model-only plant has no friction). The tracks lose their grip there: the
+            // chassis falls 0.4 m behind its reference and drifts by 22° (the report shows
+            // it), while the nozzle, compensating the sensed chassis, still covers the side
+            // and the fire goes out.
             name: "low_friction_patch",
             plant: "physics",
             edit: Box::new(appended(
                 "[[plant.friction_patches]]\ncenter_m = [0.0, -1.12]\nhalf_extents_m = [1.2, 0.6]\nfriction = 0.15\n",
             )),
-            verdict: "fail",
-            reason: "",
+            verdict: "pass",
+            reason: "fire out",
+            shows: &[
+                ("chassis_tracking.max_e1_mm", 100.0),
+                ("chassis_tracking.max_sideslip_deg", 16.0),
+            ],
         },
         Case {
             // Half the rated torque is still more than Stage I needs (peak 339 N·m of 1400).
@@ -78,6 +87,7 @@ fn cases() -> Vec<Case> {
             edit: Box::new(appended("[faults]\neffort_scale = 0.5\n")),
             verdict: "pass",
             reason: "fire out",
+            shows: &[],
         },
         Case {
             // A fifth of the rating cannot hold the arm up (joint D needs ≈ 340 N·m): the
@@ -87,6 +97,7 @@ fn cases() -> Vec<Case> {
             edit: Box::new(appended("[faults]\neffort_scale = 0.2\n")),
             verdict: "fail",
             reason: "still burning",
+            shows: &[],
         },
         Case {
             name: "sensor_noise_and_bias",
@@ -96,6 +107,7 @@ fn cases() -> Vec<Case> {
             )),
             verdict: "pass",
             reason: "fire out",
+            shows: &[],
         },
         Case {
             name: "disturbance_at_its_bounds",
@@ -103,6 +115,7 @@ fn cases() -> Vec<Case> {
             edit: Box::new(appended("[disturbances]\nat_bounds = true\n")),
             verdict: "pass",
             reason: "fire out",
+            shows: &[],
         },
         Case {
             name: "camera_dropout",
@@ -110,6 +123,7 @@ fn cases() -> Vec<Case> {
             edit: Box::new(appended("[camera]\ndropout_prob = 0.3\n")),
             verdict: "pass",
             reason: "fire out",
+            shows: &[],
         },
         Case {
             // The valve opens 1 s late: side 1's pass goes dry and the 15 s of agent run out
@@ -124,6 +138,7 @@ fn cases() -> Vec<Case> {
             }),
             verdict: "fail",
             reason: "agent exhausted",
+            shows: &[],
         },
     ]
 }
@@ -165,6 +180,18 @@ fn each_fault_on_the_20a_run_gives_its_expected_verdict_and_no_nan() {
                 "{}: expected {} ({}), got {verdict} ({reason})",
                 case.name, case.verdict, case.reason
             ));
+        }
+        for (key, at_least) in case.shows {
+            let got = key
+                .split('.')
+                .try_fold(&report, |v, k| v.get(k))
+                .and_then(|v| v.as_f64());
+            if !got.is_some_and(|g| g >= *at_least) {
+                wrong.push(format!(
+                    "{}: expected {key} ≥ {at_least}, got {got:?}",
+                    case.name
+                ));
+            }
         }
         python_check("tests/reference/check_finite.py", &[rrd.as_os_str()]);
     }

@@ -181,6 +181,7 @@ fn motion(kind: u8, p: [f64; 4], t: f64) -> ChassisMotion {
                 w: 0.0,
                 v_dot: a,
                 w_dot: 0.0,
+                v_lat: 0.0,
             }
         }
         1 => {
@@ -193,9 +194,10 @@ fn motion(kind: u8, p: [f64; 4], t: f64) -> ChassisMotion {
                 w: w0 + alpha * t,
                 v_dot: 0.0,
                 w_dot: alpha,
+                v_lat: 0.0,
             }
         }
-        _ => {
+        2 => {
             let (radius, w) = (1.2, rate);
             let phi = phi0 + w * t;
             ChassisMotion {
@@ -206,6 +208,24 @@ fn motion(kind: u8, p: [f64; 4], t: f64) -> ChassisMotion {
                 w,
                 v_dot: 0.0,
                 w_dot: 0.0,
+                v_lat: 0.0,
+            }
+        }
+        _ => {
+            // A circle driven with a constant sideslip β (a skid-steered chassis drifting out
+            // of its turn): the course is the circle's tangent, the heading is turned by −β,
+            // so the body moves forward at R w cos β and sideways at R w sin β.
+            let (radius, w, beta) = (1.2, rate, -0.12);
+            let course = phi0 + w * t;
+            ChassisMotion {
+                x: x0 + radius * (course.sin() - phi0.sin()),
+                y: y0 - radius * (course.cos() - phi0.cos()),
+                phi: course - beta,
+                v: radius * w * beta.cos(),
+                w,
+                v_dot: 0.0,
+                w_dot: 0.0,
+                v_lat: radius * w * beta.sin(),
             }
         }
     }
@@ -215,7 +235,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(60))]
     #[test]
     fn ik_derivatives_on_a_moving_chassis(
-        kind in 0u8..3,
+        kind in 0u8..4,
         x0 in -2.0..2.0f64, y0 in -2.0..2.0f64, phi0 in -3.0..3.0f64, rate in -1.0..1.0f64,
         lateral in 1.5..2.2f64, ahead in -0.5..0.5f64, height in 0.9..1.6f64,
         vx in -1.5..1.5f64, vy in -1.0..1.0f64, ax in -1.0..1.0f64, pitch in 0.3..1.2f64,

@@ -1,6 +1,7 @@
 //! Every shipped scenario runs with its expected verdict, and its key figures stay inside the
 //! bands stored beside it (`scenarios/NAME.expect.toml`), so a change that worsens tracking,
-//! timing or coverage fails here.
+//! timing or coverage fails here: the file's top level on the model-only plant, its
+//! `[physics]` table on the Rapier plant.
 
 mod common;
 
@@ -13,6 +14,16 @@ struct Expect {
     reason: String,
     #[serde(default)]
     bands: std::collections::BTreeMap<String, [f64; 2]>,
+    physics: Option<PlantExpect>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlantExpect {
+    verdict: String,
+    reason: String,
+    #[serde(default)]
+    bands: std::collections::BTreeMap<String, [f64; 2]>,
 }
 
 fn lookup<'a>(json: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
@@ -20,20 +31,41 @@ fn lookup<'a>(json: &'a serde_json::Value, path: &str) -> Option<&'a serde_json:
 }
 
 fn check(name: &str) -> Vec<String> {
-    let scenario = format!("scenarios/{name}.toml");
     let expect: Expect = toml::from_str(
         &std::fs::read_to_string(repo_path(&format!("scenarios/{name}.expect.toml"))).unwrap(),
     )
     .unwrap();
-    let out = firetwin(&["run", &scenario, "--quiet", "--json"]);
+    let mut problems = check_on(
+        name,
+        "model",
+        &expect.verdict,
+        &expect.reason,
+        &expect.bands,
+    );
+    match &expect.physics {
+        Some(p) => problems.extend(check_on(name, "physics", &p.verdict, &p.reason, &p.bands)),
+        None => problems.push(format!("{name}: no [physics] expectation")),
+    }
+    problems
+}
+
+fn check_on(
+    name: &str,
+    plant: &str,
+    verdict_want: &str,
+    reason_want: &str,
+    bands: &std::collections::BTreeMap<String, [f64; 2]>,
+) -> Vec<String> {
+    let scenario = format!("scenarios/{name}.toml");
+    let out = firetwin(&["run", &scenario, "--plant", plant, "--quiet", "--json"]);
+    let name = format!("{name} ({plant})");
     let code = out.status.code();
     let mut problems = Vec::new();
-    if expect.verdict == "refused" {
+    if verdict_want == "refused" {
         let stderr = String::from_utf8_lossy(&out.stderr);
-        if code != Some(2) || !stderr.contains(&expect.reason) {
+        if code != Some(2) || !stderr.contains(reason_want) {
             problems.push(format!(
-                "{name}: expected a refusal with '{}', got exit {code:?}: {stderr}",
-                expect.reason
+                "{name}: expected a refusal with '{reason_want}', got exit {code:?}: {stderr}"
             ));
         }
         return problems;
@@ -49,14 +81,13 @@ fn check(name: &str) -> Vec<String> {
     };
     let verdict = report["verdict"].as_str().unwrap_or("");
     let reason = report["reason"].as_str().unwrap_or("");
-    let want_code = if expect.verdict == "pass" { 0 } else { 1 };
-    if verdict != expect.verdict || !reason.contains(&expect.reason) || code != Some(want_code) {
+    let want_code = if verdict_want == "pass" { 0 } else { 1 };
+    if verdict != verdict_want || !reason.contains(reason_want) || code != Some(want_code) {
         problems.push(format!(
-            "{name}: expected {} ('{}'), got {verdict} ('{reason}'), exit {code:?}",
-            expect.verdict, expect.reason
+            "{name}: expected {verdict_want} ('{reason_want}'), got {verdict} ('{reason}'), exit {code:?}"
         ));
     }
-    for (key, [lo, hi]) in &expect.bands {
+    for (key, [lo, hi]) in bands {
         match lookup(&report, key).and_then(|v| v.as_f64()) {
             Some(v) if v >= *lo && v <= *hi => {}
             Some(v) => problems.push(format!("{name}: {key} = {v} outside [{lo}, {hi}]")),

@@ -11,7 +11,8 @@ use serde_json::Value;
 const SCENARIO: &str = "scenarios/class_20a.toml";
 
 fn sweep(args: &[&str]) -> std::process::Output {
-    let mut all = vec!["sweep", SCENARIO, "--quiet"];
+    // The model-only plant: these tests check the sweep's mechanics, not the missions.
+    let mut all = vec!["sweep", SCENARIO, "--quiet", "--plant", "model"];
     all.extend_from_slice(args);
     firetwin(&all)
 }

@@ -1,4 +1,4 @@
-//! `firetwin run [SCENARIO] [--report FILE] [--json] [--quiet] [--plant model]`
+//! `firetwin run [SCENARIO] [--report FILE] [--json] [--quiet] [--plant physics|model]`
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
 use crate::fire::{Flame, ThermalImage};
+use crate::mission::physics::MissionPlant;
 use crate::mission::stage2::SprayStop;
 use crate::mission::timeline::Stage;
 use crate::mission::{Mission, Observer, StepView};
@@ -17,13 +18,7 @@ use crate::report::Report;
 /// The shipped class 20A scenario, the paper's case.
 pub const DEFAULT_SCENARIO: &str = "scenarios/class_20a.toml";
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlantKind {
-    /// The Rapier physics plant: contacts, track slip, joint limits, actuator saturation.
-    Physics,
-    /// The paper's own equations (Eq. 5 and Eq. 9), integrated with RK4.
-    Model,
-}
+pub use crate::mission::physics::PlantKind;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -39,7 +34,7 @@ pub struct Args {
     #[arg(long)]
     pub quiet: bool,
     /// Which plant the controllers drive
-    #[arg(long, value_enum, default_value = "model")]
+    #[arg(long, value_enum, default_value = "physics")]
     pub plant: PlantKind,
     /// Save a Rerun recording to this file (written only if the run completes)
     #[arg(long, value_name = "FILE")]
@@ -111,12 +106,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         );
         bar
     });
-    // The Rapier plant is built (and its configuration checked) before any recording is
-    // opened, so that a bad plant configuration leaves no file behind.
-    let mut physics_plant = match args.plant {
-        PlantKind::Physics => Some(crate::mission::physics::plant(&mission)?),
-        PlantKind::Model => None,
-    };
+    // The plant is built (and its configuration checked) before any recording is opened, so
+    // that a bad plant configuration leaves no file behind.
+    let mut plant = MissionPlant::build(&mission, args.plant)?;
     let mut recorders = Vec::new();
     let rates = mission.scenario.record;
     for target in args
@@ -139,19 +131,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         recorders,
     };
     let started = Instant::now();
-    let (outcome, plant_name) = match &mut physics_plant {
-        None => {
-            let mut plant = mission.model_plant();
-            (
-                mission.run(&mut plant, &mission.run_config, &mut progress),
-                "model-only",
-            )
-        }
-        Some(plant) => (
-            mission.run(plant, &mission.physics_run_config, &mut progress),
-            "Rapier physics",
-        ),
-    };
+    let outcome = plant.run(&mission, &mut progress);
+    let plant_name = plant.kind().label();
     let wall_s = started.elapsed().as_secs_f64();
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();

@@ -40,6 +40,10 @@ pub struct Args {
     /// No progress bar and no closing line on stderr
     #[arg(long)]
     pub quiet: bool,
+    /// Which plant the variants run on (`model`: the paper's equations, for fast design
+    /// loops)
+    #[arg(long, value_enum, default_value = "physics")]
+    pub plant: crate::mission::physics::PlantKind,
 }
 
 #[derive(Debug, clap::Args)]
@@ -103,7 +107,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
-    let sweep = Sweep::new(&args.scenario, &args.set)?;
+    let sweep = Sweep::new(&args.scenario, &args.set, args.plant)?;
     let variants = match shard {
         Some(s) => s.variants(sweep.count()),
         None => (0..sweep.count()).collect(),

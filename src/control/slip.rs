@@ -102,7 +102,11 @@ impl SlipModel {
     }
 
     pub fn validate(&self, field: &'static str) -> Result<(), ControlError> {
-        let all = self.x_icr_m.iter().chain(&self.y_left_m).chain(&self.y_right_m);
+        let all = self
+            .x_icr_m
+            .iter()
+            .chain(&self.y_left_m)
+            .chain(&self.y_right_m);
         if let Some(bad) = all.copied().find(|v| !v.is_finite()) {
             return Err(ControlError::Gain {
                 field,

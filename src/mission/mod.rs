@@ -180,8 +180,15 @@ fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
 impl Mission {
     /// Loads and checks everything; no simulation runs here.
     pub fn prepare(scenario_path: &Path) -> Result<Self, MissionError> {
-        let scenario = Scenario::load(scenario_path)?;
+        let mut scenario = Scenario::load(scenario_path)?;
         let model = RobotModel::load(scenario.urdf_path(scenario_path))?;
+        // After the URDF, so that a broken robot is named first; the file was read above.
+        let bytes = std::fs::read(scenario_path).map_err(|source| ScenarioError::Io {
+            file: scenario_path.to_path_buf(),
+            source,
+        })?;
+        let text = crate::scenario::decode(scenario_path, &bytes)?;
+        scenario.load_slip_model(scenario_path, text)?;
         Self::from_parts(scenario, scenario_path, model)
     }
 

@@ -1,7 +1,7 @@
 //! The Rapier plant built for a mission: the robot at Home with the arm in its carry pose,
 //! the test fire's solid parts as obstacles.
 
-use super::{Mission, MissionError};
+use super::{Mission, MissionError, Observer, Outcome};
 use crate::sim::{self, InitialState, Obstacle, PlantConfig};
 
 /// The fire's box-shaped solid parts (crib, stand rails, tray walls) as static boxes.
@@ -64,5 +64,59 @@ pub fn plant_config(mission: &Mission) -> PlantConfig {
         // Eq. 7's G overshoots the wrist's gravity by the payload's and drives θ4 to its limit.
         payload_kg: mission.run_config.payload_kg,
         ..mission.scenario.plant.clone()
+    }
+}
+
+/// Which plant the controllers drive.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// The Rapier physics plant: contacts, track slip, joint limits, actuator saturation.
+    Physics,
+    /// The paper's own equations (Eq. 5 and Eq. 9), integrated with RK4: fast design loops.
+    Model,
+}
+
+impl PlantKind {
+    /// The name the report and the summary give the plant.
+    pub fn label(self) -> &'static str {
+        match self {
+            PlantKind::Physics => "Rapier physics",
+            PlantKind::Model => "model-only",
+        }
+    }
+}
+
+/// A mission's plant, built before anything runs (so that a bad `[plant]` is refused first).
+pub enum MissionPlant {
+    Physics(Box<sim::Plant>),
+    Model(Box<crate::modelsim::ModelPlant>),
+}
+
+impl MissionPlant {
+    pub fn build(mission: &Mission, kind: PlantKind) -> Result<Self, MissionError> {
+        Ok(match kind {
+            PlantKind::Physics => MissionPlant::Physics(Box::new(plant(mission)?)),
+            PlantKind::Model => MissionPlant::Model(Box::new(mission.model_plant())),
+        })
+    }
+
+    pub fn kind(&self) -> PlantKind {
+        match self {
+            MissionPlant::Physics(_) => PlantKind::Physics,
+            MissionPlant::Model(_) => PlantKind::Model,
+        }
+    }
+
+    /// Runs the mission on this plant with the controllers set up for it.
+    pub fn run(&mut self, mission: &Mission, observer: &mut dyn Observer) -> Outcome {
+        match self {
+            MissionPlant::Physics(plant) => {
+                mission.run(plant.as_mut(), &mission.physics_run_config, observer)
+            }
+            MissionPlant::Model(plant) => mission.run(plant.as_mut(), &mission.run_config, observer),
+        }
     }
 }

@@ -95,6 +95,12 @@ pub struct ChassisTracking {
     pub after_settle_max_e1_mm: f64,
     pub after_settle_max_e2_mm: f64,
     pub after_settle_max_e3_deg: f64,
+    /// The band `settle_s` is measured with.
+    pub settle_band: SettleBand,
+    /// Largest measured sideslip angle |atan(v_y / v)| (°), and the largest the slip model
+    /// predicted from the measured twist.
+    pub max_sideslip_deg: f64,
+    pub max_sideslip_model_deg: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -260,6 +266,15 @@ impl ControlMetrics {
             after_settle_max_e1_mm: 1e3 * after[0],
             after_settle_max_e2_mm: 1e3 * after[1],
             after_settle_max_e3_deg: after[2].to_degrees(),
+            settle_band: *band,
+            max_sideslip_deg: samples
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.sideslip.abs()))
+                .to_degrees(),
+            max_sideslip_model_deg: samples
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.sideslip_model.abs()))
+                .to_degrees(),
         };
 
         // Nozzle errors.

@@ -9,8 +9,8 @@ use super::error::ModelSimError;
 use super::metrics::{ControlMetrics, SettleBand};
 use super::plant::{Actuation, ModelPlant, Plant, Sensed};
 use crate::control::{
-    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, SideslipFeedForward,
-    SlipModel, TrackSpeeds, TwistLoop, TwistLoopGains,
+    ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, SideslipFeedForward, SlipModel,
+    TrackSpeeds, TwistLoop, TwistLoopGains,
 };
 use crate::plan::{
     ArmPhase, ArmSample, ChassisMotion, ChassisReference, Footprint, Stage1Config, Stage1Plan,

@@ -246,9 +246,7 @@ impl SlipFile {
                 crate::control::slip::BASIS_NAMES
             ));
         }
-        file.model
-            .validate("model")
-            .map_err(|e| e.to_string())?;
+        file.model.validate("model").map_err(|e| e.to_string())?;
         Ok(file.model)
     }
 }

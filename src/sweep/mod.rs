@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
+use crate::mission::physics::{MissionPlant, PlantKind};
 use crate::mission::{Mission, Quiet};
 use crate::report::Report;
 use crate::robot::{RobotError, RobotModel};
@@ -74,6 +75,8 @@ pub struct Sweep {
     urdf_text: String,
     /// The user's URDF, absolute, for variants that change nothing in it.
     urdf_abs: PathBuf,
+    /// The scenario's slip model, absolute (the variants are written elsewhere).
+    slip_abs: Option<PathBuf>,
     /// The user's files as messages should name them.
     scenario_name: String,
     urdf_name: String,
@@ -81,7 +84,7 @@ pub struct Sweep {
 
 impl Sweep {
     /// Parses the axes and checks everything that can be checked before running.
-    pub fn new(scenario: &Path, sets: &[String]) -> Result<Self, SweepError> {
+    pub fn new(scenario: &Path, sets: &[String], plant: PlantKind) -> Result<Self, SweepError> {
         let axes = sets
             .iter()
             .map(|s| Axis::parse(s))
@@ -93,6 +96,10 @@ impl Sweep {
         let urdf_text = std::fs::read_to_string(&urdf).map_err(io_err(&urdf))?;
         RobotModel::from_text(&urdf, &urdf_text)?;
         let urdf_abs = std::fs::canonicalize(&urdf).map_err(io_err(&urdf))?;
+        let slip_abs = match base.slip_model_path(scenario) {
+            Some(p) => Some(std::fs::canonicalize(&p).map_err(io_err(&p))?),
+            None => None,
+        };
         let template = ScenarioTemplate::parse(&text)
             .map_err(|problem| SweepError::Usage(format!("{}: {problem}", scenario.display())))?;
         let definition = Definition {
@@ -101,6 +108,7 @@ impl Sweep {
             inputs_fnv1a: format!("{:016x}", fnv1a(&[text.as_bytes(), urdf_text.as_bytes()])),
             axes: grid.axes.clone(),
             variants: grid.count(),
+            plant,
         };
         let sweep = Self {
             definition,
@@ -110,6 +118,7 @@ impl Sweep {
             defaults: toml::Value::try_from(&base).ok(),
             urdf_text,
             urdf_abs,
+            slip_abs,
             scenario_name: scenario.display().to_string(),
             urdf_name: urdf.display().to_string(),
         };
@@ -158,7 +167,7 @@ impl Sweep {
                 for v in axis.values() {
                     let text = self
                         .template
-                        .render(&[(path, v)], &self.urdf_abs)
+                        .render(&[(path, v)], &self.urdf_abs, self.slip_abs.as_deref())
                         .map_err(bad)?;
                     let name = Path::new(&self.scenario_name);
                     if let Err(ScenarioError::Invalid { message, .. }) =
@@ -233,7 +242,10 @@ impl Sweep {
             file
         };
         let scenario = dir.join("scenario.toml");
-        match self.template.render(&scenario_values, &urdf) {
+        match self
+            .template
+            .render(&scenario_values, &urdf, self.slip_abs.as_deref())
+        {
             Ok(text) => std::fs::write(&scenario, text).map_err(io_err(&scenario))?,
             Err(reason) => return Ok(Row::invalid(index, values, reason, None)),
         }
@@ -248,12 +260,20 @@ impl Sweep {
                     .replace(&urdf.display().to_string(), &self.urdf_name);
                 Row::invalid(index, values, reason, reach)
             }
-            Ok(mission) => {
-                let mut plant = mission.model_plant();
-                let outcome = mission.run(&mut plant, &mission.run_config, &mut Quiet);
-                let report = Report::new(&mission, &outcome, "model-only", 0.0);
-                Row::ran(index, values, &report, mission.model.reach())
-            }
+            Ok(mission) => match MissionPlant::build(&mission, self.definition.plant) {
+                Err(e) => Row::invalid(
+                    index,
+                    values,
+                    e.to_string()
+                        .replace(&scenario.display().to_string(), &self.scenario_name),
+                    reach,
+                ),
+                Ok(mut plant) => {
+                    let outcome = plant.run(&mission, &mut Quiet);
+                    let report = Report::new(&mission, &outcome, plant.kind().label(), 0.0);
+                    Row::ran(index, values, &report, mission.model.reach())
+                }
+            },
         })
     }
 }

@@ -19,8 +19,14 @@ impl ScenarioTemplate {
             .map_err(|e| e.to_string())
     }
 
-    /// The scenario text with each `(path, value)` set and `robot.urdf` = `urdf`.
-    pub fn render(&self, values: &[(&[String], f64)], urdf: &Path) -> Result<String, String> {
+    /// The scenario text with each `(path, value)` set, `robot.urdf` = `urdf` and, if given,
+    /// `robot.slip_model` = `slip`.
+    pub fn render(
+        &self,
+        values: &[(&[String], f64)],
+        urdf: &Path,
+        slip: Option<&Path>,
+    ) -> Result<String, String> {
         let mut doc = self.doc.clone();
         for (path, v) in values {
             set(&mut doc, path, number(*v))?;
@@ -33,6 +39,16 @@ impl ScenarioTemplate {
             &["robot".into(), "urdf".into()],
             Value::from(urdf),
         )?;
+        if let Some(slip) = slip {
+            let slip = slip
+                .to_str()
+                .ok_or_else(|| format!("the path {} is not UTF-8", slip.display()))?;
+            set(
+                &mut doc,
+                &["robot".into(), "slip_model".into()],
+                Value::from(slip),
+            )?;
+        }
         Ok(doc.to_string())
     }
 }

@@ -19,6 +19,8 @@ pub struct Definition {
     pub axes: Vec<Axis>,
     /// Variants in the whole sweep (all shards).
     pub variants: usize,
+    /// The plant every variant ran on.
+    pub plant: crate::mission::physics::PlantKind,
 }
 
 /// A sweep's result file. `shard` is null for a whole sweep and for merged shards.
