@@ -95,6 +95,9 @@ pub struct Agent {
 pub struct Flames {
     /// Connected burning regions at the start (fully involved: 1).
     pub initial: usize,
+    /// Hot spots in the Stage II look by temperature alone (flames and glowing char), and the
+    /// flames among them (those that flicker over the look's frames).
+    pub hot_spots_stage2: usize,
     pub detected_stage2: usize,
     pub attacked_stage2: usize,
     pub unreachable_stage2: usize,
@@ -204,6 +207,7 @@ impl Report {
             },
             flames: Flames {
                 initial: o.flames_initial,
+                hot_spots_stage2: o.hot_spots_stage2,
                 detected_stage2: o.flames_detected_stage2,
                 attacked_stage2: o.stops.len(),
                 unreachable_stage2: o.unreachable_flames,
@@ -339,8 +343,13 @@ impl Report {
         let f = &self.flames;
         let _ = writeln!(
             out,
-            "flames: Stage II camera found {}, attacked {}, {} remain ({} of {} cells burning)",
-            f.detected_stage2, f.attacked_stage2, f.remaining, f.burning_cells, f.cells
+            "flames: Stage II camera found {} flickering of {} hot spot(s), attacked {}, {} remain ({} of {} cells burning)",
+            f.detected_stage2,
+            f.hot_spots_stage2,
+            f.attacked_stage2,
+            f.remaining,
+            f.burning_cells,
+            f.cells
         );
         if f.by_surface.len() > 1 {
             let faces: Vec<String> = f

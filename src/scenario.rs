@@ -116,6 +116,11 @@ pub struct ChassisSpec {
     /// and the drives lag; see [`ChassisSmcGains::physics`] for the design.
     #[serde(with = "PhysicsSmcGains", default = "ChassisSmcGains::physics")]
     pub physics_smc: ChassisSmcGains,
+    /// The inner loop between the SMC and the tracks on the Rapier plant (see
+    /// [`crate::control::TwistLoop`]); its `track_accel_mps2` is `[plant]
+    /// track_max_accel_mps2`, not set here.
+    #[serde(default)]
+    pub twist_loop: crate::control::TwistLoopGains,
 }
 
 /// `[chassis.physics_smc]` reads as `[chassis.smc]` does, but a key left out takes its value

@@ -2,8 +2,8 @@
 //! connectivity of hot spots.
 
 use firetwin::fire::{
-    detect_flames, AgentEffect, AgentKind, CameraConfig, Connectivity, FireClass, FireField,
-    FireModel, HotSpotOptions, TestFire, ThermalCamera, ThermalImage,
+    detect_flames, detect_flames_in_frames, AgentEffect, AgentKind, CameraConfig, Connectivity,
+    FireClass, FireField, FireModel, HotSpotOptions, TestFire, ThermalCamera, ThermalImage,
 };
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -153,7 +153,8 @@ fn image_geometry_follows_the_pinhole_model() {
     assert!((f_px - 320.0 / 25f64.to_radians().tan()).abs() < 1e-9);
     let u_edge = 320.0 - f_px * 1.0 / 3.75;
     let row = 240;
-    let hot = |u: u32| img.temp(u, row) > 900.0;
+    // A burning cell reads 1000 K ± the flame's flicker (15 % of its 707 K above ambient).
+    let hot = |u: u32| img.temp(u, row) > 800.0;
     // World x = −1 (left end) appears at u = 320 − f·1/3.75.
     assert!(hot((u_edge + 2.0) as u32) && !hot((u_edge - 2.0) as u32));
     assert!(hot((640.0 - u_edge - 2.0) as u32) && !hot((640.0 - u_edge + 2.0) as u32));
@@ -265,4 +266,52 @@ fn several_flames_and_connectivity() {
         ..HotSpotOptions::default()
     };
     assert!(detect_flames(&img, &fire, &big).is_empty());
+}
+
+/// Stage II's question: flame or glowing char? One cell burns, another was put out (with
+/// agent on it: it cools fast) and still reads 900 K. By temperature alone both are hot spots;
+/// over four frames 0.1 s apart only the flame flickers, so only it is a flame. With the
+/// flicker test switched off (`min_flicker_k = 0`) both count again.
+#[test]
+fn flicker_over_frames_tells_flame_from_glowing_char() {
+    let fire = TestFire::new(FireClass::A, 20).unwrap();
+    let flame = fire.nearest_cell(&Point3::new(0.6, -0.25, 0.52));
+    let char_cell = fire.nearest_cell(&Point3::new(-0.6, -0.25, 0.52));
+    let mut f = cold(&fire);
+    f.ignite(&fire, flame).unwrap();
+    f.ignite(&fire, char_cell).unwrap();
+    f.extinguish(&fire, char_cell).unwrap();
+    f.apply_agent(char_cell, 0.05).unwrap();
+    let eye = Point3::new(0.0, -3.0, 1.2);
+    let pose = look_at(eye, Point3::new(0.0, -0.25, 0.5));
+    let mut cam = camera(0.5, 0.0, 9);
+    let mut frames = Vec::new();
+    for k in 0..4 {
+        if k > 0 {
+            f.step(&fire, 0.1).unwrap();
+        }
+        frames.push(cam.capture(&fire, &f, &pose).unwrap());
+    }
+    assert_eq!(f.burning_count(), 1, "the flame has not spread in 0.3 s");
+    let char_drop = f.temperature_k(char_cell);
+    assert!(char_drop > 350.0, "the char still reads hot: {char_drop} K");
+    let opts = HotSpotOptions::default();
+    let hot = detect_flames(&frames[0], &fire, &opts);
+    assert_eq!(hot.len(), 2, "by temperature: {hot:?}");
+    let flames = detect_flames_in_frames(&frames, &fire, &opts);
+    assert_eq!(flames.len(), 1, "by flicker: {flames:?}");
+    let at = fire.cells()[flame].centre;
+    assert!(
+        (flames[0].world - at).norm() < 0.1,
+        "{:?} vs {at}",
+        flames[0]
+    );
+    let no_flicker = HotSpotOptions {
+        min_flicker_k: 0.0,
+        ..opts
+    };
+    assert_eq!(
+        detect_flames_in_frames(&frames, &fire, &no_flicker).len(),
+        2
+    );
 }

@@ -458,10 +458,20 @@ impl Default for TwistLoopGains {
 impl TwistLoopGains {
     pub fn validate(&self) -> Result<(), ControlError> {
         let fields = [
-            ("twist_loop.kp", self.kp, "≥ 0", 0.0),
-            ("twist_loop.ti_s", self.ti_s, "> 0", f64::MIN_POSITIVE),
-            ("twist_loop.i_max", self.i_max, "≥ 0", 0.0),
-            ("twist_loop.leash", self.leash, "> 0", f64::MIN_POSITIVE),
+            ("chassis.twist_loop.kp", self.kp, "≥ 0", 0.0),
+            (
+                "chassis.twist_loop.ti_s",
+                self.ti_s,
+                "> 0",
+                f64::MIN_POSITIVE,
+            ),
+            ("chassis.twist_loop.i_max", self.i_max, "≥ 0", 0.0),
+            (
+                "chassis.twist_loop.leash",
+                self.leash,
+                "> 0",
+                f64::MIN_POSITIVE,
+            ),
         ];
         for (field, values, expected, min) in fields {
             for (index, value) in values.into_iter().enumerate() {
@@ -477,7 +487,7 @@ impl TwistLoopGains {
         }
         if !(self.track_accel_mps2 >= 0.0 && self.track_accel_mps2.is_finite()) {
             return Err(ControlError::Gain {
-                field: "twist_loop.track_accel_mps2",
+                field: "chassis.twist_loop.track_accel_mps2",
                 index: 0,
                 value: self.track_accel_mps2,
                 expected: "≥ 0",

@@ -201,13 +201,14 @@ impl ThermalCamera {
             range_m: Vec::with_capacity((w * h) as usize),
         };
         let origin = Point3::from(pose.translation.vector);
+        let puffing_hz = puffing_frequency_hz(fire);
         for v in 0..h {
             for u in 0..w {
                 let (_, dir) = img.ray_world(u as f64 + 0.5, v as f64 + 0.5);
                 let (t, r) = match fire.cast_ray(&origin, &dir, c.max_range_m) {
                     Some(hit) => {
                         let t = match hit.target {
-                            HitTarget::Cell(i) => field.temperature_k(i),
+                            HitTarget::Cell(i) => apparent_temperature_k(field, i, puffing_hz),
                             _ => ambient,
                         };
                         (t, hit.distance_m as f32)
@@ -243,6 +244,97 @@ impl ThermalCamera {
     }
 }
 
+/// How strongly a flame's radiance flickers: the apparent temperature of a burning cell swings
+/// by ± this fraction of its excess over ambient. A model calibration (flames are turbulent;
+/// thermal cameras see their radiance fluctuate by tens of per cent), chosen so that a flame at
+/// a quarter intensity still flickers by ≫ the camera's noise.
+pub const FLICKER_FRACTION: f64 = 0.15;
+
+/// The flames' puffing frequency (Hz): f ≈ 1.5 / √D for a fire of size D (m) (Cetegen & Ahmed
+/// 1993, pool and crib fires), with D the fire's smaller horizontal extent.
+pub fn puffing_frequency_hz(fire: &TestFire) -> f64 {
+    let d = match fire.footprint() {
+        super::Footprint::Rectangle { half_x, half_y } => 2.0 * half_x.min(half_y),
+        super::Footprint::Circle { radius } => 2.0 * radius,
+    };
+    1.5 / d.max(0.1).sqrt()
+}
+
+/// What the camera reads of cell `i`: its temperature, and for a burning cell the flame's
+/// flicker on top (a sinusoid at the puffing frequency with a phase of the cell's own, so that
+/// neighbouring cells do not flicker in step). Glowing char (an extinguished cell that is still
+/// hot) does not flicker: it only cools.
+pub fn apparent_temperature_k(field: &FireField, i: usize, puffing_hz: f64) -> f64 {
+    let t = field.temperature_k(i);
+    let cell = field.cell(i);
+    if !cell.phase.is_burning() {
+        return t;
+    }
+    // The golden ratio spreads the phases evenly and deterministically over the cells.
+    let phase = std::f64::consts::TAU * (i as f64 * 0.618_033_988_749_895).fract();
+    let swing = (std::f64::consts::TAU * puffing_hz * field.time_s() + phase).sin();
+    t + FLICKER_FRACTION * (t - field.model().ambient_k) * swing
+}
+
+/// The flames in a sequence of frames taken from one pose: a pixel belongs to a flame when its
+/// mean reading is above `opts.threshold_k` and its readings, less their straight-line trend
+/// over the frames, span at least `opts.min_flicker_k`. A flame flickers; glowing char only
+/// cools (by a trend, which the line takes out, however fast the agent cools it). One frame, or
+/// `min_flicker_k = 0`, is the temperature test alone ([`detect_flames`]). A pixel needs three
+/// readings for the test (a dropped-out reading does not count).
+pub fn detect_flames_in_frames(
+    frames: &[ThermalImage],
+    fire: &TestFire,
+    opts: &HotSpotOptions,
+) -> Vec<Flame> {
+    let Some(first) = frames.first() else {
+        return Vec::new();
+    };
+    if frames.len() == 1 || opts.min_flicker_k <= 0.0 {
+        return detect_flames(first, fire, opts);
+    }
+    let mut fused = first.clone();
+    let mut readings: Vec<(f64, f64)> = Vec::with_capacity(frames.len());
+    for (k, t) in fused.temp_k.iter_mut().enumerate() {
+        readings.clear();
+        readings.extend(
+            frames
+                .iter()
+                .enumerate()
+                .filter(|(_, f)| !f.temp_k[k].is_nan())
+                .map(|(j, f)| (j as f64, f.temp_k[k] as f64)),
+        );
+        let n = readings.len() as f64;
+        if readings.len() < 3 {
+            *t = f32::NAN;
+            continue;
+        }
+        let (mx, my) = (
+            readings.iter().map(|r| r.0).sum::<f64>() / n,
+            readings.iter().map(|r| r.1).sum::<f64>() / n,
+        );
+        if my <= opts.threshold_k {
+            *t = fused.ambient_k as f32;
+            continue;
+        }
+        let sxx: f64 = readings.iter().map(|r| (r.0 - mx).powi(2)).sum();
+        let sxy: f64 = readings.iter().map(|r| (r.0 - mx) * (r.1 - my)).sum();
+        let slope = sxy / sxx;
+        let (lo, hi) = readings
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                let res = r.1 - (my + slope * (r.0 - mx));
+                (lo.min(res), hi.max(res))
+            });
+        *t = if hi - lo >= opts.min_flicker_k {
+            my as f32
+        } else {
+            fused.ambient_k as f32
+        };
+    }
+    detect_flames(&fused, fire, opts)
+}
+
 /// Two independent standard normal samples (Box–Muller).
 fn gaussian_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
     // u1 in (0, 1]: never ln(0).
@@ -273,6 +365,16 @@ pub struct HotSpotOptions {
     pub threshold_k: f64,
     /// Components with fewer pixels are ignored. Default 1.
     pub min_pixels: usize,
+    /// Frames per look (Stage II), taken `frame_interval_s` apart from the same pose. Default
+    /// 4 over 0.3 s: more than half a period of the puffing flicker of any test fire.
+    pub frames: usize,
+    pub frame_interval_s: f64,
+    /// A flame's readings, less their trend over the frames, must span at least this much
+    /// (K); 0 detects by temperature alone. Default 5 K: a flame just hot enough to pass the
+    /// 350 K threshold swings by ±8.6 K ([`FLICKER_FRACTION`] of its 57 K above ambient), while
+    /// the camera's default noise (σ 0.5 K) spans ≈ 1 K over 4 frames and char's cooling is a
+    /// trend.
+    pub min_flicker_k: f64,
     /// Default [`Connectivity::Eight`].
     pub connectivity: Connectivity,
 }
@@ -282,6 +384,9 @@ impl Default for HotSpotOptions {
         HotSpotOptions {
             threshold_k: 350.0,
             min_pixels: 1,
+            frames: 4,
+            frame_interval_s: 0.1,
+            min_flicker_k: 5.0,
             connectivity: Connectivity::Eight,
         }
     }

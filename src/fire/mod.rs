@@ -121,7 +121,8 @@ mod spray;
 
 pub use agent::{AgentEffect, AgentEffectPatch, AgentKind};
 pub use camera::{
-    detect_flames, CameraConfig, Connectivity, Flame, HotSpotOptions, ThermalCamera, ThermalImage,
+    detect_flames, detect_flames_in_frames, CameraConfig, Connectivity, Flame, HotSpotOptions,
+    ThermalCamera, ThermalImage,
 };
 pub use field::{AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome};
 pub use library::{

@@ -18,8 +18,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3, Vector4};
 
 use crate::fire::{
-    detect_flames, AgentEffect, FireField, FireModel, Flame, Spray, TestFire, ThermalCamera,
-    ThermalImage,
+    detect_flames, detect_flames_in_frames, AgentEffect, FireField, FireModel, Flame, Spray,
+    TestFire, ThermalCamera, ThermalImage,
 };
 use crate::modelsim::{
     ControlMetrics, Controllers, DisturbanceSignal, ModelPlant, ModelRunConfig, Plant, RunLog,
@@ -30,7 +30,7 @@ use crate::robot::{ArmDynamics, RobotModel};
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
 use aim::{aim_at, nozzle_world};
 use stage2::{plan_stops, SprayStop};
-use timeline::{AimedSpray, Drive, Segment, Stage};
+use timeline::{AimedSpray, Drive, Hold, Segment, Stage};
 
 /// Why a mission cannot start. These are input errors (exit code 2).
 #[derive(Debug, thiserror::Error)]
@@ -125,6 +125,9 @@ pub struct Outcome {
     pub cells: usize,
     pub flames_initial: usize,
     pub flames_detected_stage2: usize,
+    /// Hot spots the Stage II look's first frame shows by temperature alone (flames and
+    /// glowing char); `flames_detected_stage2` are those that flicker.
+    pub hot_spots_stage2: usize,
     /// Flame clusters still burning at the end (truth, not the camera).
     pub flames_remaining: usize,
     pub burning_cells_end: usize,
@@ -276,6 +279,28 @@ impl Mission {
         if !(scenario.stage2.dwell_s >= 0.0 && scenario.stage2.dwell_s.is_finite()) {
             return Err(invalid(file, "stage2.dwell_s: must be a finite time ≥ 0 s"));
         }
+        let det = &scenario.stage2.detection;
+        if !(1..=20).contains(&det.frames) {
+            return Err(invalid(file, "stage2.detect.frames: must be in 1..=20"));
+        }
+        if !(det.frame_interval_s >= t.control_period_s && det.frame_interval_s <= 1.0) {
+            return Err(invalid(
+                file,
+                "stage2.detect.frame_interval_s: must be in [time.control_period_s, 1] s",
+            ));
+        }
+        if !(det.min_flicker_k >= 0.0 && det.min_flicker_k.is_finite()) {
+            return Err(invalid(
+                file,
+                "stage2.detect.min_flicker_k: must be a finite temperature span ≥ 0 K",
+            ));
+        }
+        if !(det.threshold_k.is_finite() && det.threshold_k > 0.0) {
+            return Err(invalid(
+                file,
+                "stage2.detect.threshold_k: must be a finite temperature > 0 K",
+            ));
+        }
         let defaults = Stage1Config::default();
         if scenario.chassis.path.speed_mps != defaults.chassis.speed_mps {
             return Err(invalid(
@@ -356,6 +381,7 @@ impl Mission {
         let mut physics_run_config = ModelRunConfig {
             slip: scenario.robot.slip,
             chassis_smc: scenario.chassis.physics_smc,
+            twist_loop: scenario.chassis.twist_loop,
             ..run_config
         };
         physics_run_config.twist_loop.track_accel_mps2 = scenario.plant.track_max_accel_mps2;
@@ -664,6 +690,42 @@ impl<'a, P: Plant> Runner<'a, P> {
         flames
     }
 
+    /// Stage II's look: frames from where the chassis stopped, `detection.frames` of them
+    /// `frame_interval_s` apart while the robot holds still, and the flames among their hot
+    /// spots (what flickers; see [`detect_flames_in_frames`]). Also returns how many hot
+    /// spots the first frame's temperature alone shows (flames and glowing char).
+    fn look_for_flames(&mut self) -> (Vec<Flame>, usize) {
+        let m = self.m;
+        let opts = m.scenario.stage2.detection;
+        let Some(pose) = m.camera_pose(&self.chassis_motion()) else {
+            return (Vec::new(), 0);
+        };
+        let hold = Hold {
+            chassis: self.last_reference,
+            q_hold: m.top_spray.q_aim,
+            duration_s: opts.frame_interval_s,
+        };
+        let mut frames = Vec::new();
+        for k in 0..opts.frames.max(1) {
+            if k > 0 {
+                if !self.segment(Segment::Hold(&hold)) {
+                    break;
+                }
+                self.update_fire();
+            }
+            let image = self
+                .camera
+                .capture(&m.fire, &self.field, &pose)
+                .expect("camera on a validated fire");
+            frames.push(image);
+        }
+        let hot_spots = detect_flames(&frames[0], &m.fire, &opts).len();
+        let flames = detect_flames_in_frames(&frames, &m.fire, &opts);
+        let last = frames.last().expect("at least one frame");
+        self.observer.camera(self.t, last, &flames);
+        (flames, hot_spots)
+    }
+
     fn chassis_motion(&self) -> ChassisMotion {
         let c = self.plant.sense().chassis;
         ChassisMotion {
@@ -699,9 +761,12 @@ impl<'a, P: Plant> Runner<'a, P> {
         let mut stops = Vec::new();
         let mut unreachable = 0;
         let mut detected = 0;
+        let mut hot_spots_stage2 = 0;
         if alive {
-            let flames = self.look();
+            let (flames, hot_spots) = self.look_for_flames();
             detected = flames.len();
+            hot_spots_stage2 = hot_spots;
+            alive = self.ending.is_none();
             let sp = &m.scenario.spray;
             let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
             let points: Vec<Point3<f64>> = flames
@@ -822,6 +887,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             cells: m.fire.cell_count(),
             flames_initial,
             flames_detected_stage2: detected,
+            hot_spots_stage2,
             flames_remaining,
             burning_cells_end,
             surfaces,

@@ -116,7 +116,9 @@ impl MissionPlant {
             MissionPlant::Physics(plant) => {
                 mission.run(plant.as_mut(), &mission.physics_run_config, observer)
             }
-            MissionPlant::Model(plant) => mission.run(plant.as_mut(), &mission.run_config, observer),
+            MissionPlant::Model(plant) => {
+                mission.run(plant.as_mut(), &mission.run_config, observer)
+            }
         }
     }
 }

@@ -189,12 +189,43 @@ impl Drive {
     }
 }
 
+/// The chassis at rest and the arm holding a pose, for a while (the camera's frames of a
+/// look are taken over it).
+#[derive(Debug, Clone)]
+pub struct Hold {
+    pub chassis: ChassisReference,
+    pub q_hold: Vector4<f64>,
+    pub duration_s: f64,
+}
+
+impl Hold {
+    fn at(&self, t: f64) -> Reference {
+        Reference {
+            chassis: ChassisReference {
+                t,
+                v: 0.0,
+                w: 0.0,
+                v_dot: 0.0,
+                w_dot: 0.0,
+                ..self.chassis
+            },
+            arm: ArmSample {
+                phase: ArmPhase::Carry,
+                joint: JointReference::hold(self.q_hold),
+                nozzle_target: None,
+            },
+            valve_open: false,
+        }
+    }
+}
+
 /// One part of the run, borrowed from where it was planned.
 #[derive(Debug, Clone, Copy)]
 pub enum Segment<'a> {
     StageI(&'a Stage1Plan),
     Spray(&'a AimedSpray),
     Drive(&'a Drive),
+    Hold(&'a Hold),
 }
 
 impl Segment<'_> {
@@ -202,7 +233,7 @@ impl Segment<'_> {
         match self {
             Segment::StageI(_) => Stage::StageI,
             Segment::Spray(s) => s.stage,
-            Segment::Drive(_) => Stage::StageII,
+            Segment::Drive(_) | Segment::Hold(_) => Stage::StageII,
         }
     }
 
@@ -212,6 +243,7 @@ impl Segment<'_> {
             Segment::StageI(plan) => plan.k[4].t,
             Segment::Spray(s) => s.duration(),
             Segment::Drive(d) => d.trajectory.duration(),
+            Segment::Hold(h) => h.duration_s,
         }
     }
 
@@ -246,6 +278,7 @@ impl Segment<'_> {
             }
             Segment::Spray(s) => s.at(t),
             Segment::Drive(d) => d.at(t),
+            Segment::Hold(h) => h.at(t),
         })
     }
 }
