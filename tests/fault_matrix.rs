@@ -126,8 +126,8 @@ fn cases() -> Vec<Case> {
             shows: &[],
         },
         Case {
-            // The valve opens 1 s late: side 1's pass goes dry and the 15 s of agent run out
-            // before Stage II has finished.
+            // The valve opens 1 s late: side 1's pass goes dry; Stage II's two stops use all
+            // but 30 g of the charge and the +y side keeps 7 cells burning.
             name: "valve_one_second_late",
             plant: "model",
             edit: Box::new(|t: String| {
@@ -137,7 +137,7 @@ fn cases() -> Vec<Case> {
                 )
             }),
             verdict: "fail",
-            reason: "agent exhausted",
+            reason: "still burning",
             shows: &[],
         },
     ]
