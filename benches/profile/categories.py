@@ -67,5 +67,36 @@ def main(path):
     print(f"| **plant step in all** | **{100.0 * plant / total:.1f} %** |")
 
 
+# Who the constraint work is for: any frame of the stack (root to leaf) naming it.
+OWNERS = OrderedDict(
+    [
+        ("impulse joints between two rigid bodies (the shoe welds)",
+         ["JointConstraintBuilder", "JointConstraint<"]),
+        ("impulse joints on a multibody link (the drives, the rods, the θ3 stop)",
+         ["JointGenericExternalConstraintBuilder", "GenericJointConstraint"]),
+        ("multibody joint limits and motors", ["JointGenericInternalConstraintBuilder"]),
+        ("multibody mass matrix", ["update_mass_matrix"]),
+        ("contacts", ["contact_constraint", "narrow_phase"]),
+    ]
+)
+
+
+def owners(path):
+    totals = OrderedDict((k, 0) for k in OWNERS)
+    total = 0
+    for line in open(path):
+        stack, _, count = line.rstrip().rpartition(" ")
+        n = int(count)
+        total += n
+        for name, pats in OWNERS.items():
+            if any(p in stack for p in pats):
+                totals[name] += n
+                break
+    print("\n| constraint work for | share of samples |\n|---|---|")
+    for k, v in totals.items():
+        print(f"| {k} | {100.0 * v / total:.1f} % |")
+
+
 if __name__ == "__main__":
     main(sys.argv[1])
+    owners(sys.argv[1])
