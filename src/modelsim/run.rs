@@ -176,7 +176,6 @@ pub struct Controllers {
     dynamics: ArmDynamics,
     twist_loop: TwistLoop,
     slip: SlipModel,
-    beta_residual: f64,
     base: Vector3<f64>,
     dt: f64,
     model: RobotModel,
@@ -197,7 +196,6 @@ impl Controllers {
             dynamics: ArmDynamics::new(model, config.payload_kg),
             twist_loop: TwistLoop::start(&start.chassis, config.twist_loop, &slip),
             slip,
-            beta_residual: 0.0,
             base: Vector3::from(model.chassis.arm_base),
             dt: config.control_period_s,
             model: model.clone(),
@@ -225,21 +223,7 @@ impl Controllers {
         // turns the body so that the course follows, the sideslip's rate fed forward. What
         // the model gets wrong shows in e2 and the SMC corrects it.
         let ff = SideslipFeedForward::along(&self.slip, cref);
-        let measured =
-            (sensed.v_lateral / c.v.max(crate::control::slip::SIDESLIP_MIN_SPEED_MPS)).atan();
-        let tau: f64 = std::env::var("RESID_TAU")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(-1.0);
-        if tau >= 0.0 {
-            self.beta_residual +=
-                (measured - ff.angle - self.beta_residual) * self.dt / (tau + self.dt);
-        }
-        let course = SideslipFeedForward {
-            angle: ff.angle + self.beta_residual,
-            ..ff
-        }
-        .course_of(&c);
+        let course = ff.course_of(&c);
         let chassis_out = self.chassis_smc.update(&course, cref);
         let arm_out = self
             .arm_smc
