@@ -4,25 +4,24 @@
 //! paper's figures. `cargo test --release --test plant_mission_loop -- --nocapture`
 //!
 //! What holds trajectory II on the Rapier plant: the twist loop between the SMC and the
-//! tracks (`control::TwistLoop`), the SMC steering the course (heading + sideslip,
-//! `ChassisState::along_course`), the drives sized to the path with slip (4 m/s²,
-//! `PlantConfig::track_max_accel_mps2`; with 2 m/s² the lap is lost in a corner) and the
-//! gains of `[chassis.physics_smc]` (`ChassisSmcGains::physics`, bandwidth below the plant's
-//! 0.1 s twist-to-course lag; Eq. 8's model-only gains go unstable in the first curve).
+//! tracks (`control::TwistLoop`), the slip model (`control::slip`, identified from steady
+//! circles on this plant by `firetwin identify-slip`): its inverse gives the track speeds for a
+//! twist, its sideslip turns the heading into the course the SMC steers and its rate is fed
+//! forward to the body's yaw rate; the drives sized to the path with slip (4 m/s²) and the
+//! gains of `[chassis.physics_smc]`. The nozzle compensates the sensed chassis
+//! (`Stage1Plan::arm_reference_compensated`, blended in over each approach).
 //!
-//! What the paper's figures cannot be on this plant, and why (measured):
-//! * e3, the heading error: in a corner a skid-steered chassis drifts outwards (sideslip
-//!   β ≈ −6° at 0.94 rad/s, growing as v w²), so its heading must lead the path's tangent by
-//!   |β| while its course follows it; the heading error peaks at ≈ 12° at the corner exits and
-//!   decays on the straights with the sideslip (still ≈ 8° when a pass starts).
-//! * e2: the sideslip builds up in the corner entries faster than the course loop (≈ 4 1/s)
-//!   can answer, ≈ 6 cm outwards, and is worked off on the straights (≈ 4 cm at a pass's
-//!   start).
-//! * settle: the band (1 mm, 1 mm, 0.05°) is left in every corner, so the errors never settle
-//!   for the rest of the lap.
-//! * nozzle X/Y: trajectory I's joint references are planned for the reference chassis pose,
-//!   so the chassis' e2 and e3 reach the nozzle (≈ 2 m from the chassis centre); Z does not
-//!   depend on them and meets the paper's figure.
+//! Met on this plant (asserted): max e1 ≤ 18.7 mm, nozzle mean X and Z ≤ the paper's 2.6 and
+//! 1.2 mm, nozzle max ≤ 15 mm on every axis.
+//!
+//! Not met, and why (measured, pinned below as regression bounds, not as validation):
+//! * e2 (55 mm) and e3 (6.1°, against the heading plus the modelled sideslip): in the corner
+//!   transitions the sideslip's rate asks the body to yaw up to 0.4 rad/s faster than the path
+//!   (a yaw acceleration of ≈ 4–5 rad/s², track speeds changing at ≈ 7 m/s²), beyond the
+//!   drives' 4 m/s²; the course falls ≈ 5° behind in each entry and the chassis drifts
+//!   outwards before the SMC brings it back. Longer transitions do not fit on a 0.5 m crib end.
+//! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
+//! * nozzle mean Y 1.96 mm against the paper's 1.8 (X 0.37, Z 0.01).
 
 use firetwin::mission::{physics, Mission};
 use firetwin::modelsim::{run, ControlMetrics, RunLog, PAPER_20A};
@@ -206,24 +205,22 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         "Stage I took {} s",
         m.timing_s.stage1_s
     );
-    // Met: the paper's e1 and nozzle Z.
+    // Met: the paper's e1, nozzle mean X and Z; nozzle max within 15 mm.
     assert!(c.max_e1_mm <= p.max_e1_mm, "{c:?}");
     assert!(
-        a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
+        a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
         "{:?}",
         a.mean_abs_mm
     );
-    // Not met, for the reasons in the module docs; the bounds are the measured figures
-    // (e2 60 mm, e3 12.0°; on the straights 40 mm and 8.5°, during the passes 8.1°; nozzle
-    // mean X/Y 42/48 mm) with a quarter's margin, so that a regression shows.
-    assert!(c.max_e2_mm < 75.0 && c.max_e3_deg < 15.0, "{c:?}");
+    for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
+        assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
+    }
+    // Not met, for the reasons in the module docs; regression bounds: today's figures (e2
+    // 55 mm, e3 6.1°; on the straights 26 mm and 5.9°; nozzle mean Y 1.96 mm) + 20 %.
+    assert!(c.max_e2_mm < 66.0 && c.max_e3_deg < 7.4, "{c:?}");
     assert!(
-        ps.0 < 0.05 && ps.1.to_degrees() < 10.5 && ps.2.to_degrees() < 10.0,
+        ps.0 < 0.031 && ps.1.to_degrees() < 7.1 && ps.2.to_degrees() < 7.1,
         "{ps:?}"
     );
-    assert!(
-        a.mean_abs_mm.x < 55.0 && a.mean_abs_mm.y < 60.0,
-        "nozzle mean error {:?} mm",
-        a.mean_abs_mm
-    );
+    assert!(a.mean_abs_mm.y < 2.36, "nozzle mean error {:?} mm", a.mean_abs_mm);
 }
