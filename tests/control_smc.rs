@@ -444,3 +444,53 @@ fn scenario_physics_smc_table_reaches_the_physics_run() {
         .expect("negative gain refused");
     assert!(bad.to_string().contains("chassis.physics_smc.q1"), "{bad}");
 }
+
+/// The anticipated sideslip on a corner entry (0.88 m/s, the yaw rate rising from 0 to
+/// 1 rad/s over 0.5 s as a smoothstep) with a drift x_v = 0.12 |a_y|: the body's yaw rate
+/// w_b = w_R − β̇ runs ahead of the path's while it rises (the drift grows as w², so there is
+/// nothing to anticipate at w = 0), the drift is the one of the body's own yaw rate, and the
+/// course it gives turns exactly at the reference's rate: d/dt β(v, w_b(t)) (by differences of
+/// the returned angle) equals the returned β̇ = w_R − w_b.
+#[test]
+fn anticipated_sideslip_turns_the_body_first_and_keeps_the_course() {
+    let mut slip = SlipModel::no_slip(1.05);
+    slip.x_icr_m[2] = 0.12;
+    let reference = |t: f64| {
+        let u = ((t - 1.0) / 0.5).clamp(0.0, 1.0);
+        let du = if (0.0..1.0).contains(&((t - 1.0) / 0.5)) {
+            2.0
+        } else {
+            0.0
+        };
+        ChassisReference {
+            t,
+            v: 0.88,
+            w: u * u * (3.0 - 2.0 * u),
+            w_dot: du * 6.0 * u * (1.0 - u),
+            ..ChassisReference::default()
+        }
+    };
+    let ff = |t: f64| SideslipFeedForward::anticipating(&slip, t, 0.6, 0.001, &reference);
+    // While the path's yaw rate rises, the body turns faster (w_b − w_R = −β̇ > 0).
+    for t in [1.1, 1.2, 1.3] {
+        let f = ff(t);
+        assert!(f.rate < -0.02, "t {t}: w_b − w_R = {}", -f.rate);
+        // The drift is the one of the body's own yaw rate, not of the path's.
+        let w_b = reference(t).w - f.rate;
+        assert!((f.angle - slip.sideslip(0.88, w_b)).abs() < 1e-9, "t {t}");
+    }
+    // Consistency: the angle's rate is the returned rate.
+    for t in [0.9, 1.1, 1.25, 1.4, 1.6] {
+        let h = 1e-3;
+        let d_angle = (ff(t + h).angle - ff(t - h).angle) / (2.0 * h);
+        assert!(
+            (d_angle - ff(t).rate).abs() < 0.02 * (1.0 + ff(t).rate.abs()) + 1e-3,
+            "t {t}: dβ/dt {d_angle} vs β̇ {}",
+            ff(t).rate
+        );
+    }
+    // On the arc the body turns at the path's rate and drifts as the model says.
+    let steady = ff(2.5);
+    assert!(steady.rate.abs() < 1e-6);
+    assert!((steady.angle - slip.sideslip(0.88, 1.0)).abs() < 1e-9);
+}

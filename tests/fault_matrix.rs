@@ -56,7 +56,7 @@ struct Case {
     verdict: &'static str,
     reason: &'static str,
     /// Report figures the fault must drive at least this far (the clean physics 20A run has
-    /// max e1 3.7 mm and a largest sideslip of 12.8°).
+    /// max e1 5.5 mm and a largest sideslip of 15.3°).
     shows: &'static [(&'static str, f64)],
 }
 
@@ -65,7 +65,7 @@ fn cases() -> Vec<Case> {
         Case {
             // A low-friction patch (μ = 0.15) across side 1 of the lap, on the Rapier plant
             // (the model-only plant has no friction). The tracks lose their grip there: the
-            // chassis falls 0.4 m behind its reference and drifts by 22° (the report shows
+            // chassis falls 0.43 m behind its reference and drifts by 27° (the report shows
             // it), while the nozzle, compensating the sensed chassis, still covers the side
             // and the fire goes out.
             name: "low_friction_patch",
@@ -77,7 +77,7 @@ fn cases() -> Vec<Case> {
             reason: "fire out",
             shows: &[
                 ("chassis_tracking.max_e1_mm", 100.0),
-                ("chassis_tracking.max_sideslip_deg", 16.0),
+                ("chassis_tracking.max_sideslip_deg", 20.0),
             ],
         },
         Case {

@@ -6,22 +6,25 @@
 //! What holds trajectory II on the Rapier plant: the twist loop between the SMC and the
 //! tracks (`control::TwistLoop`), the slip model (`control::slip`, identified from steady
 //! circles on this plant by `firetwin identify-slip`): its inverse gives the track speeds for a
-//! twist, its sideslip turns the heading into the course the SMC steers and its rate is fed
-//! forward to the body's yaw rate; the drives sized to the path with slip (4 m/s²) and the
-//! gains of `[chassis.physics_smc]`. The nozzle compensates the sensed chassis
+//! twist, and its sideslip, anticipated along the reference
+//! (`SideslipFeedForward::anticipating`: the body turns before the path does, since a harder
+//! turn drifts more), turns the heading into the course the SMC steers and feeds the body's
+//! yaw rate; the drives sized to the path with slip (4 m/s²) and the gains of
+//! `[chassis.physics_smc]`. The nozzle compensates the sensed chassis
 //! (`Stage1Plan::arm_reference_compensated`, blended in over each approach).
 //!
-//! Met on this plant (asserted): max e1 ≤ 18.7 mm, nozzle mean X and Z ≤ the paper's 2.6 and
+//! Met on this plant (asserted): max e1 ≤ 18.7 mm, max e3 ≤ 1° (against the heading plus the
+//! modelled sideslip, issue #13's specification), nozzle mean X and Z ≤ the paper's 2.6 and
 //! 1.2 mm, nozzle max ≤ 15 mm on every axis.
 //!
 //! Not met, and why (measured, pinned below as regression bounds, not as validation):
-//! * e2 (55 mm) and e3 (6.1°, against the heading plus the modelled sideslip): in the corner
-//!   transitions the sideslip's rate asks the body to yaw up to 0.4 rad/s faster than the path
-//!   (a yaw acceleration of ≈ 4–5 rad/s², track speeds changing at ≈ 7 m/s²), beyond the
-//!   drives' 4 m/s²; the course falls ≈ 5° behind in each entry and the chassis drifts
-//!   outwards before the SMC brings it back. Longer transitions do not fit on a 0.5 m crib end.
+//! * e2 (28 mm; 15 mm on the straights): the slip model is quasi-static, but the sideslip
+//!   also follows the yaw acceleration: in a corner entry the measured sideslip overshoots the
+//!   model's by ≈ 3° (−9.7° against −6.4°), in an exit it falls ≈ 2.5° faster, and the chassis
+//!   drifts ≈ 1–2 cm out and back in each; raising the SMC's gains makes it worse (Q = 6…10:
+//!   30–35 mm).
 //! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
-//! * nozzle mean Y 1.96 mm against the paper's 1.8 (X 0.37, Z 0.01).
+//! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
 
 use firetwin::mission::{physics, Mission};
 use firetwin::modelsim::{run, ControlMetrics, RunLog, PAPER_20A};
@@ -205,8 +208,8 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         "Stage I took {} s",
         m.timing_s.stage1_s
     );
-    // Met: the paper's e1, nozzle mean X and Z; nozzle max within 15 mm.
-    assert!(c.max_e1_mm <= p.max_e1_mm, "{c:?}");
+    // Met: the paper's e1, e3 within 1°, nozzle mean X and Z; nozzle max within 15 mm.
+    assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     assert!(
         a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
         "{:?}",
@@ -216,11 +219,12 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
     }
     // Not met, for the reasons in the module docs; regression bounds: today's figures (e2
-    // 55 mm, e3 6.1°; on the straights 26 mm and 5.9°; nozzle mean Y 1.96 mm) + 20 %.
-    assert!(c.max_e2_mm < 66.0 && c.max_e3_deg < 7.4, "{c:?}");
+    // 27.8 mm, on the straights 14.9 mm; nozzle mean Y 1.95 mm) + 20 %.
+    assert!(c.max_e2_mm < 33.4, "{c:?}");
+    assert!(ps.0 < 0.0179, "{ps:?}");
     assert!(
-        ps.0 < 0.031 && ps.1.to_degrees() < 7.1 && ps.2.to_degrees() < 7.1,
-        "{ps:?}"
+        a.mean_abs_mm.y < 2.34,
+        "nozzle mean error {:?} mm",
+        a.mean_abs_mm
     );
-    assert!(a.mean_abs_mm.y < 2.36, "nozzle mean error {:?} mm", a.mean_abs_mm);
 }

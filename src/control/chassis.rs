@@ -532,9 +532,10 @@ impl TwistLoop {
     /// One control period: the track speeds to command.
     ///
     /// `accel` are the SMC's accelerations of the chassis' course (speed along the course and
-    /// course rate), `measured` the measured chassis along its course (its yaw rate is the
-    /// body's), and `ff` the slip model's sideslip along the reference: the body must turn at
-    /// the course rate less the sideslip's rate, and run at the course speed times cos β.
+    /// course rate), `measured` the measured chassis along its course
+    /// ([`SideslipFeedForward::course_of`]: its `w` is the course rate) and `ff` the sideslip
+    /// fed forward: the body must turn at the course rate less the sideslip's rate, and run at
+    /// the course speed times cos β.
     pub fn step(
         &mut self,
         accel: [f64; 2],
@@ -545,7 +546,7 @@ impl TwistLoop {
     ) -> TrackSpeeds {
         let g = self.gains;
         let d = &mut self.desired;
-        let w_course = measured.w + ff.rate;
+        let w_course = measured.w;
         d.v = (d.v + accel[0] * dt).clamp(measured.v - g.leash[0], measured.v + g.leash[0]);
         d.w = (d.w + accel[1] * dt).clamp(w_course - g.leash[1], w_course + g.leash[1]);
         let err = [d.v - measured.v, d.w - w_course];
@@ -588,13 +589,61 @@ pub struct SideslipFeedForward {
 }
 
 impl SideslipFeedForward {
-    /// The chassis seen along the course this sideslip gives it: heading + β, and the
-    /// speed along that course whose forward part is the measured forward speed.
+    /// The chassis seen along the course this sideslip gives it: heading + β, the speed
+    /// along that course whose forward part is the measured forward speed, and the course's
+    /// rate, the yaw rate + β̇.
     pub fn course_of(&self, state: &ChassisState) -> ChassisState {
         ChassisState {
             phi: state.phi + self.angle,
             v: state.v / self.angle.cos(),
+            w: state.w + self.rate,
             ..*state
+        }
+    }
+
+    /// The sideslip along the reference when the body anticipates it: a skid-steered chassis
+    /// that turns harder drifts more (β = β(v, w), ∂β/∂w < 0), so for its course to turn at
+    /// the reference's w_R the body must turn at w_b with
+    ///
+    /// ```text
+    /// w_b + ∂β/∂w ẇ_b + ∂β/∂v v̇_R = w_R,   i.e.   c ẇ_b = w_b − w_R + ∂β/∂v v̇_R,  c = −∂β/∂w ≥ 0,
+    /// ```
+    ///
+    /// whose bounded solution is anticipatory: w_b is w_R averaged over the next few c (≈ 0.2 s
+    /// in a corner, 0 on a straight), so the body starts to turn before the path does. It is
+    /// integrated backwards from `horizon_s` ahead (where w_b = w_R) to `t` in steps of
+    /// `step_s` with the implicit Euler rule (stable for any c ≥ 0). `reference(τ)` is the
+    /// chassis reference at time τ ≥ t. The result: β = β(v_R, w_b) and β̇ = w_R − w_b.
+    pub fn anticipating(
+        slip: &SlipModel,
+        t: f64,
+        horizon_s: f64,
+        step_s: f64,
+        reference: &dyn Fn(f64) -> ChassisReference,
+    ) -> Self {
+        const H: f64 = 1e-4;
+        let n = (horizon_s / step_s).ceil().max(1.0) as usize;
+        let end = reference(t + n as f64 * step_s);
+        let mut w_b = end.w;
+        let mut now = reference(t);
+        for k in (0..n).rev() {
+            let r = if k == 0 {
+                now
+            } else {
+                reference(t + k as f64 * step_s)
+            };
+            let beta_w = (slip.sideslip(r.v, w_b + H) - slip.sideslip(r.v, w_b - H)) / (2.0 * H);
+            let beta_v = (slip.sideslip(r.v + H, w_b) - slip.sideslip(r.v - H, w_b)) / (2.0 * H);
+            let c = (-beta_w).max(0.0);
+            let target = r.w - beta_v * r.v_dot;
+            w_b = (c * w_b + step_s * target) / (c + step_s);
+            if k == 0 {
+                now = r;
+            }
+        }
+        Self {
+            angle: slip.sideslip(now.v, w_b),
+            rate: now.w - w_b,
         }
     }
 

@@ -571,11 +571,14 @@ impl<'a, P: Plant> Runner<'a, P> {
                 return false;
             };
             self.last_reference = reference.chassis;
+            let (now, start) = (self.t, local);
+            let ahead = move |tau: f64| segment.chassis_at(tau - now + start);
             let mut sample = match self.controllers.step(
                 self.t,
                 &read,
                 &reference.chassis,
                 &reference.arm,
+                Some(&ahead),
                 self.plant,
             ) {
                 Ok(s) => s,

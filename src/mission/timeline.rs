@@ -247,6 +247,17 @@ impl Segment<'_> {
         }
     }
 
+    /// The chassis reference alone at local time `t` (cheap: no inverse kinematics), for the
+    /// controllers' look ahead.
+    pub fn chassis_at(&self, t: f64) -> ChassisReference {
+        match self {
+            Segment::StageI(plan) => plan.chassis_reference(t),
+            Segment::Spray(s) => s.at(t).chassis,
+            Segment::Drive(d) => d.trajectory.reference(t),
+            Segment::Hold(h) => h.at(t).chassis,
+        }
+    }
+
     /// References at local time `t` (0 at the segment's start). With `actual`, the sensed
     /// chassis (its accelerations are taken from the reference), Stage I's arm reference
     /// compensates the chassis' error (see [`Stage1Plan::arm_reference_compensated`]).

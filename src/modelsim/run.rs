@@ -166,6 +166,12 @@ fn offset_start(r: &crate::plan::ChassisReference, e: [f64; 3]) -> ChassisState 
     }
 }
 
+/// How far ahead the body's anticipation of the sideslip looks (s): several of its time
+/// constant c = −∂β/∂w (≈ 0.2 s in trajectory II's corners; the neglected tail is e^(−3)).
+pub const ANTICIPATION_HORIZON_S: f64 = 0.6;
+/// The anticipation's integration step (s).
+pub const ANTICIPATION_STEP_S: f64 = 0.01;
+
 /// Both sliding-mode controllers and the track-speed integrator: one control period from a
 /// measurement and the references to a command applied to the plant. The mission's loop and
 /// [`run`] share it.
@@ -205,12 +211,17 @@ impl Controllers {
     /// Computes both controllers at `sensed` against the references, steps the plant by one
     /// control period, and returns the period's log entry (its `phase` is the caller's to
     /// set; it defaults to the carry pose).
+    ///
+    /// `ahead`, the chassis reference at later times (`t` is the time it is asked at), lets
+    /// the sideslip be anticipated ([`SideslipFeedForward::anticipating`]); without it the
+    /// sideslip is fed forward at the reference's own yaw rate.
     pub fn step<P: Plant>(
         &mut self,
         t: f64,
         sensed: &Sensed,
         cref: &ChassisReference,
         aref: &ArmSample,
+        ahead: Option<&dyn Fn(f64) -> ChassisReference>,
         plant: &mut P,
     ) -> Result<Sample, ModelSimError> {
         let c = sensed.chassis;
@@ -222,7 +233,16 @@ impl Controllers {
         // so the course would answer a yaw-rate command first the wrong way); the twist loop
         // turns the body so that the course follows, the sideslip's rate fed forward. What
         // the model gets wrong shows in e2 and the SMC corrects it.
-        let ff = SideslipFeedForward::along(&self.slip, cref);
+        let ff = match ahead {
+            Some(reference) => SideslipFeedForward::anticipating(
+                &self.slip,
+                t,
+                ANTICIPATION_HORIZON_S,
+                ANTICIPATION_STEP_S,
+                reference,
+            ),
+            None => SideslipFeedForward::along(&self.slip, cref),
+        };
         let course = ff.course_of(&c);
         let chassis_out = self.chassis_smc.update(&course, cref);
         let arm_out = self
@@ -305,7 +325,8 @@ pub fn run<P: Plant>(
         let aref = plan
             .arm_reference_compensated(model, t, &actual)
             .map_err(|source| ModelSimError::Reference { t, source })?;
-        let mut sample = controllers.step(t, &sensed, &cref, &aref, plant)?;
+        let ahead = |tau: f64| plan.chassis_reference(tau);
+        let mut sample = controllers.step(t, &sensed, &cref, &aref, Some(&ahead), plant)?;
         sample.phase = aref.phase;
         samples.push(sample);
     }
