@@ -60,6 +60,29 @@ fn controllers(c: &mut Criterion) {
     c.bench_function("chassis reference (trajectory II)", |b| {
         b.iter(|| plan.chassis_reference(black_box(t)))
     });
+    // The anticipated sideslip at a corner entry (K2's transition), with the shipped slip
+    // model: 60 chassis references and 240 slip-model evaluations.
+    let slip = firetwin::sim::identify::SlipFile::parse(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/urdf/fire_manipulator.slip.toml"
+        ))
+        .expect("shipped slip model"),
+    )
+    .expect("valid slip model");
+    let entry = plan.k[1].t + 0.1;
+    let ahead = |tau: f64| plan.chassis_reference(tau);
+    c.bench_function("anticipated sideslip (0.6 s ahead in 10 ms steps)", |b| {
+        b.iter(|| {
+            firetwin::control::SideslipFeedForward::anticipating(
+                &slip,
+                black_box(entry),
+                firetwin::modelsim::run::ANTICIPATION_HORIZON_S,
+                firetwin::modelsim::run::ANTICIPATION_STEP_S,
+                &ahead,
+            )
+        })
+    });
 }
 
 fn model_only(c: &mut Criterion) {
