@@ -338,3 +338,33 @@ fn csv_fields(line: &str) -> Vec<&str> {
         }
     }
 }
+
+/// The default plant is the Rapier one: a one-variant sweep runs its mission there, with the
+/// scenario's slip model found from the variant's own folder (its path is made absolute), and
+/// gives the verdict and the figures `run` gives.
+#[test]
+fn a_physics_sweep_runs_the_rapier_mission_with_the_slip_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_json = dir.path().join("rows.json");
+    let out = firetwin(&[
+        "sweep",
+        SCENARIO,
+        "--quiet",
+        "--set",
+        "chassis.speed_mps=0.88:0.88:1",
+        "--out",
+        s(&out_json),
+    ]);
+    ok(&out);
+    let rows = json(&out_json);
+    assert_eq!(rows["sweep"]["plant"], "physics");
+    let row = &rows["rows"][0];
+    let run = firetwin(&["run", SCENARIO, "--quiet", "--json"]);
+    let report: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(row["verdict"], report["verdict"], "{row}");
+    let e2 = report["chassis_tracking"]["max_e2_mm"].as_f64().unwrap();
+    assert!(
+        (row["results"]["max_e2_mm"].as_f64().unwrap() - e2).abs() < 1e-9,
+        "{row} vs e2 {e2}"
+    );
+}

@@ -31,26 +31,20 @@ impl ScenarioTemplate {
         for (path, v) in values {
             set(&mut doc, path, number(*v))?;
         }
-        let urdf = urdf
-            .to_str()
-            .ok_or_else(|| format!("the path {} is not UTF-8", urdf.display()))?;
-        set(
-            &mut doc,
-            &["robot".into(), "urdf".into()],
-            Value::from(urdf),
-        )?;
+        set_robot_path(&mut doc, "urdf", urdf)?;
         if let Some(slip) = slip {
-            let slip = slip
-                .to_str()
-                .ok_or_else(|| format!("the path {} is not UTF-8", slip.display()))?;
-            set(
-                &mut doc,
-                &["robot".into(), "slip_model".into()],
-                Value::from(slip),
-            )?;
+            set_robot_path(&mut doc, "slip_model", slip)?;
         }
         Ok(doc.to_string())
     }
+}
+
+/// Sets `robot.KEY` to a file path (which must be UTF-8 to be written into TOML).
+fn set_robot_path(doc: &mut DocumentMut, key: &str, path: &Path) -> Result<(), String> {
+    let text = path
+        .to_str()
+        .ok_or_else(|| format!("the path {} is not UTF-8", path.display()))?;
+    set(doc, &["robot".into(), key.into()], Value::from(text))
 }
 
 /// Whole numbers are written as TOML integers: serde reads an integer into an f64 field, but
