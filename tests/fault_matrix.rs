@@ -1,4 +1,6 @@
-//! The fault matrix of issue #9: each fault injected from the scenario into the class 20A run.
+//! The fault matrix of issue #9: each fault injected from the scenario into the class 20A run,
+//! on the Rapier plant (the default) except the disturbance at its bounds, which only the
+//! model-only plant has.
 //! Every run completes with a verdict and a reason, the report and the recording hold no NaN
 //! or infinity, and the verdict is the one this table expects (with the reason it expects).
 
@@ -56,7 +58,7 @@ struct Case {
     verdict: &'static str,
     reason: &'static str,
     /// Report figures the fault must drive at least this far (the clean physics 20A run has
-    /// max e1 5.5 mm and a largest sideslip of 15.3°).
+    /// max e1 5.5 mm, a largest sideslip of 15.3° and the nozzle 0.26 mm off in x on average).
     shows: &'static [(&'static str, f64)],
 }
 
@@ -83,7 +85,7 @@ fn cases() -> Vec<Case> {
         Case {
             // Half the rated torque is still more than Stage I needs (peak 339 N·m of 1400).
             name: "effort_half",
-            plant: "model",
+            plant: "physics",
             edit: Box::new(appended("[faults]\neffort_scale = 0.5\n")),
             verdict: "pass",
             reason: "fire out",
@@ -93,21 +95,22 @@ fn cases() -> Vec<Case> {
             // A fifth of the rating cannot hold the arm up (joint D needs ≈ 340 N·m): the
             // nozzle sags off its passes and the fire survives.
             name: "effort_fifth",
-            plant: "model",
+            plant: "physics",
             edit: Box::new(appended("[faults]\neffort_scale = 0.2\n")),
             verdict: "fail",
             reason: "still burning",
-            shows: &[],
+            shows: &[("arm_tracking.mean_abs_mm.x", 100.0)],
         },
         Case {
             name: "sensor_noise_and_bias",
-            plant: "model",
+            plant: "physics",
             edit: Box::new(appended(
                 "[faults.sensor_noise]\nq_rad = 0.001\nqd_radps = 0.01\nchassis_xy_m = 0.005\nchassis_phi_rad = 0.002\nchassis_v_mps = 0.01\nchassis_w_radps = 0.01\n[faults.sensor_bias]\nq_rad = [0.002, -0.002, 0.002, 0.0]\nchassis_xy_m = [0.01, -0.01]\nchassis_phi_rad = 0.003\n",
             )),
             verdict: "pass",
             reason: "fire out",
-            shows: &[],
+            // The controllers see the chassis 1 cm and 0.17° off, and noisy: e1 grows to 26 mm.
+            shows: &[("chassis_tracking.max_e1_mm", 15.0)],
         },
         Case {
             name: "disturbance_at_its_bounds",
@@ -119,7 +122,7 @@ fn cases() -> Vec<Case> {
         },
         Case {
             name: "camera_dropout",
-            plant: "model",
+            plant: "physics",
             edit: Box::new(appended("[camera]\ndropout_prob = 0.3\n")),
             verdict: "pass",
             reason: "fire out",
@@ -129,7 +132,7 @@ fn cases() -> Vec<Case> {
             // The valve opens 1 s late: side 1's pass goes dry; Stage II's two stops use all
             // but 30 g of the charge and the +y side keeps 7 cells burning.
             name: "valve_one_second_late",
-            plant: "model",
+            plant: "physics",
             edit: Box::new(|t: String| {
                 t.replace(
                     "discharge_time_s = 15.0",
