@@ -18,11 +18,11 @@
 //! 1.2 mm, nozzle max ≤ 15 mm on every axis.
 //!
 //! Not met, and why (measured, pinned below as regression bounds, not as validation):
-//! * e2 (28 mm; 15 mm on the straights): the slip model is quasi-static and identified with the
-//!   arm in its carry pose; in the corners the measured sideways speed departs from it by
-//!   21 mm/s rms in the carry pose and by 42 mm/s rms where the arm swings to or from a pass
-//!   (its reaction and shifting centre of mass), and the chassis drifts ≈ 1–2 cm out and back
-//!   in each corner; raising the SMC's gains makes it worse (Q = 6…10: 30–35 mm).
+//! * e2 (28 mm; 15 mm on the straights): the slip model is quasi-static, but the chassis'
+//!   sideways speed rings (≈ ±35 mm/s around the model's, period ≈ 0.9 s) after each corner
+//!   entry and exit, so the chassis drifts ≈ 1–2 cm out and back in each corner; the same with
+//!   the arm held in its carry pose; raising the SMC's gains makes it worse (Q = 6…10:
+//!   30–35 mm).
 //! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
 //! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
 
