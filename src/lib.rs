@@ -8,6 +8,7 @@
 // Per-joint tables index several parallel arrays by joint number.
 #![allow(clippy::needless_range_loop)]
 
+pub mod check;
 pub mod cli;
 pub mod control;
 pub mod fire;

@@ -1,120 +1,191 @@
-//! Every shipped scenario runs with its expected verdict, and its key figures stay inside the
-//! bands stored beside it (`scenarios/NAME.expect.toml`), so a change that worsens tracking,
-//! timing or coverage fails here: the file's top level on the model-only plant, its
-//! `[physics]` table on the Rapier plant.
+//! Every shipped scenario against its `scenarios/NAME.expect.toml`, through the same code as
+//! `firetwin check` (`firetwin::check`): the verdict on each plant the file names, the
+//! regression bands (today's values ± the file's tolerance: regression checks, not
+//! validation) and the specification limits.
 
 mod common;
 
-use common::{firetwin, repo_path};
-
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Expect {
-    verdict: String,
-    reason: String,
-    #[serde(default)]
-    bands: std::collections::BTreeMap<String, [f64; 2]>,
-    physics: Option<PlantExpect>,
-}
-
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PlantExpect {
-    verdict: String,
-    reason: String,
-    #[serde(default)]
-    bands: std::collections::BTreeMap<String, [f64; 2]>,
-}
-
-fn lookup<'a>(json: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
-    path.split('.').try_fold(json, |v, key| v.get(key))
-}
-
-fn check(name: &str) -> Vec<String> {
-    let expect: Expect = toml::from_str(
-        &std::fs::read_to_string(repo_path(&format!("scenarios/{name}.expect.toml"))).unwrap(),
-    )
-    .unwrap();
-    let mut problems = check_on(
-        name,
-        "model",
-        &expect.verdict,
-        &expect.reason,
-        &expect.bands,
-    );
-    match &expect.physics {
-        Some(p) => problems.extend(check_on(name, "physics", &p.verdict, &p.reason, &p.bands)),
-        None => problems.push(format!("{name}: no [physics] expectation")),
-    }
-    problems
-}
-
-fn check_on(
-    name: &str,
-    plant: &str,
-    verdict_want: &str,
-    reason_want: &str,
-    bands: &std::collections::BTreeMap<String, [f64; 2]>,
-) -> Vec<String> {
-    let scenario = format!("scenarios/{name}.toml");
-    let out = firetwin(&["run", &scenario, "--plant", plant, "--quiet", "--json"]);
-    let name = format!("{name} ({plant})");
-    let code = out.status.code();
-    let mut problems = Vec::new();
-    if verdict_want == "refused" {
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        if code != Some(2) || !stderr.contains(reason_want) {
-            problems.push(format!(
-                "{name}: expected a refusal with '{reason_want}', got exit {code:?}: {stderr}"
-            ));
-        }
-        return problems;
-    }
-    let report: serde_json::Value = match serde_json::from_slice(&out.stdout) {
-        Ok(r) => r,
-        Err(e) => {
-            return vec![format!(
-                "{name}: no report ({e}), exit {code:?}: {}",
-                String::from_utf8_lossy(&out.stderr)
-            )]
-        }
-    };
-    let verdict = report["verdict"].as_str().unwrap_or("");
-    let reason = report["reason"].as_str().unwrap_or("");
-    let want_code = if verdict_want == "pass" { 0 } else { 1 };
-    if verdict != verdict_want || !reason.contains(reason_want) || code != Some(want_code) {
-        problems.push(format!(
-            "{name}: expected {verdict_want} ('{reason_want}'), got {verdict} ('{reason}'), exit {code:?}"
-        ));
-    }
-    for (key, [lo, hi]) in bands {
-        match lookup(&report, key).and_then(|v| v.as_f64()) {
-            Some(v) if v >= *lo && v <= *hi => {}
-            Some(v) => problems.push(format!("{name}: {key} = {v} outside [{lo}, {hi}]")),
-            None => problems.push(format!("{name}: the report has no number at {key}")),
-        }
-    }
-    problems
-}
+use common::repo_path;
+use firetwin::check::{self, expect::PlantExpect, FigureCheck, Ran, Status};
+use firetwin::mission::physics::PlantKind;
 
 #[test]
 fn every_shipped_scenario_has_its_expected_verdict_and_stays_in_its_bands() {
-    let mut names: Vec<String> = std::fs::read_dir(repo_path("scenarios"))
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.unwrap().file_name().into_string().unwrap();
-            let stem = name.strip_suffix(".toml")?;
-            (!stem.ends_with(".expect")).then(|| stem.to_string())
-        })
-        .collect();
-    names.sort();
-    assert!(names.len() >= 5, "shipped scenarios: {names:?}");
-    let problems: Vec<String> = names.iter().flat_map(|n| check(n)).collect();
-    assert!(problems.is_empty(), "{}", problems.join("\n"));
-    for name in &names {
-        assert!(
-            repo_path(&format!("scenarios/{name}.expect.toml")).exists(),
-            "{name} has no expectation file"
+    let selection = check::select(&[repo_path("scenarios")]).expect("the expect files parse");
+    assert!(
+        selection.unchecked.is_empty(),
+        "scenarios without an expect file: {:?}",
+        selection.unchecked
+    );
+    assert!(selection.files.len() >= 5, "{:?}", selection.files);
+    for file in &selection.files {
+        let plants: Vec<PlantKind> = file.plants.iter().map(|p| p.plant).collect();
+        assert_eq!(
+            plants,
+            [PlantKind::Model, PlantKind::Physics],
+            "{}",
+            file.path.display()
         );
     }
+    let run = check::run(selection, 2).unwrap();
+    assert_eq!(
+        run.unknown_figures().len(),
+        0,
+        "{:?}",
+        run.unknown_figures()
+    );
+    assert!(run.all_inside(), "\n{}{}", run.table(), run.summary());
+}
+
+fn shipped() -> Vec<(String, PlantExpect)> {
+    check::select(&[repo_path("scenarios")])
+        .unwrap()
+        .files
+        .into_iter()
+        .flat_map(|f| {
+            let name = f.path.display().to_string();
+            f.plants.into_iter().map(move |p| (name.clone(), p))
+        })
+        .collect()
+}
+
+/// A report whose figures are `f(expected value)`, every other figure absent.
+fn report_with(expect: &PlantExpect, f: impl Fn(&str, f64) -> f64) -> Ran {
+    let mut json = serde_json::json!({});
+    // The limits first, so that a figure with a regression value gets that.
+    let mut figures: Vec<_> = expect.figures.iter().collect();
+    figures.sort_by_key(|f| matches!(f.check, FigureCheck::Regression { .. }));
+    for figure in figures {
+        let value = match figure.check {
+            FigureCheck::Regression { value, .. } => f(&figure.key, value),
+            FigureCheck::Spec { min, max, .. } => max.or(min).unwrap(),
+        };
+        let mut at = &mut json;
+        let parts: Vec<&str> = figure.key.split('.').collect();
+        for part in &parts[..parts.len() - 1] {
+            at = at
+                .as_object_mut()
+                .unwrap()
+                .entry(part.to_string())
+                .or_insert(serde_json::json!({}));
+        }
+        at[parts[parts.len() - 1]] = serde_json::json!(value);
+    }
+    Ran::Report {
+        verdict: expect.verdict.as_str().into(),
+        reason: expect.reason.clone(),
+        json,
+    }
+}
+
+fn is_timing(key: &str) -> bool {
+    key == "timing_s.stage1" || key == "timing_s.mean_edge"
+}
+
+fn is_tracking(key: &str) -> bool {
+    key.starts_with("chassis_tracking.max_e") || key.starts_with("arm_tracking.")
+}
+
+/// Regression check of the shipped tolerance rules: a 2 % change of a timing figure either
+/// way and a 20 % worse tracking figure fall outside their bands, as REGRESSED on the bad
+/// side and IMPROVED on the good one; the expected values themselves are inside.
+#[test]
+fn the_shipped_bands_catch_a_2_percent_timing_change_and_a_20_percent_worse_tracking_figure() {
+    let mut timing = 0;
+    let mut tracking = 0;
+    for (name, expect) in shipped() {
+        if expect.figures.is_empty() {
+            continue;
+        }
+        let same = check::compare(&expect, &report_with(&expect, |_, v| v));
+        assert!(
+            same.iter().all(|r| r.status == Status::Ok),
+            "{name}: {same:?}"
+        );
+        for (factor, want) in [(1.02, Status::Regressed), (0.98, Status::Improved)] {
+            let rows = check::compare(
+                &expect,
+                &report_with(&expect, |k, v| if is_timing(k) { v * factor } else { v }),
+            );
+            for r in rows.iter().filter(|r| is_timing(&r.figure)) {
+                assert_eq!(
+                    r.status, want,
+                    "{name} ({:?}) ×{factor}: {r:?}",
+                    expect.plant
+                );
+                timing += 1;
+            }
+        }
+        let rows = check::compare(
+            &expect,
+            &report_with(&expect, |k, v| if is_tracking(k) { v * 1.2 } else { v }),
+        );
+        // (A limit may or may not hold 20 % worse: not asked here.)
+        for r in rows.iter().filter(|r| !r.figure.ends_with("(spec)")) {
+            let want = if is_tracking(&r.figure) {
+                tracking += 1;
+                Status::Regressed
+            } else {
+                Status::Ok
+            };
+            assert_eq!(r.status, want, "{name} ({:?}): {r:?}", expect.plant);
+        }
+    }
+    // Three scenarios run on two plants, each with both timing figures and at least the
+    // chassis' three and the nozzle's three mean errors.
+    assert!(timing >= 2 * 2 * 6, "{timing}");
+    assert!(tracking >= 6 * 6, "{tracking}");
+}
+
+#[test]
+fn a_verdict_or_reason_other_than_expected_is_outside() {
+    let (_, expect) = shipped()
+        .into_iter()
+        .find(|(n, p)| n.ends_with("class_20a.expect.toml") && p.plant == PlantKind::Physics)
+        .unwrap();
+    let good = report_with(&expect, |_, v| v);
+    let Ran::Report { json, .. } = good else {
+        unreachable!()
+    };
+    let cases = [
+        (
+            Ran::Report {
+                verdict: "fail".into(),
+                reason: "agent exhausted".into(),
+                json: json.clone(),
+            },
+            Status::Regressed,
+        ),
+        (
+            Ran::Report {
+                verdict: "pass".into(),
+                reason: "something else".into(),
+                json: json.clone(),
+            },
+            Status::Regressed,
+        ),
+        (Ran::Refused("x: refused".into()), Status::Regressed),
+    ];
+    for (ran, want) in cases {
+        let rows = check::compare(&expect, &ran);
+        assert_eq!(rows[0].figure, "verdict");
+        assert_eq!(rows[0].status, want, "{ran:?}");
+    }
+    // A fail that now passes is outside too, on the good side.
+    let (_, expect55) = shipped()
+        .into_iter()
+        .find(|(n, p)| n.ends_with("class_55a.expect.toml") && p.plant == PlantKind::Model)
+        .unwrap();
+    let Ran::Report { json, .. } = report_with(&expect55, |_, v| v) else {
+        unreachable!()
+    };
+    let rows = check::compare(
+        &expect55,
+        &Ran::Report {
+            verdict: "pass".into(),
+            reason: "fire out".into(),
+            json,
+        },
+    );
+    assert_eq!(rows[0].status, Status::Improved);
 }

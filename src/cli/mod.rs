@@ -1,6 +1,7 @@
 //! Command-line commands. Exit codes: 0 ran (and passed), 1 the mission verdict is fail,
 //! 2 bad input or usage.
 
+mod check;
 mod dynamics;
 mod identify;
 mod inspect;
@@ -37,6 +38,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the JSON files of a sharded sweep into the unsharded result.
     SweepMerge(sweep::MergeArgs),
+    /// Scenario regression: run every scenario with a NAME.expect.toml and compare.
+    Check(check::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
     IdentifySlip(identify::Args),
 }
@@ -50,6 +53,8 @@ pub enum CliError {
     Mission(#[from] crate::mission::MissionError),
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    #[error(transparent)]
+    Check(#[from] crate::check::CheckError),
     #[error(transparent)]
     Sweep(#[from] crate::sweep::SweepError),
     #[error("{flag}: {problem}")]
@@ -69,6 +74,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::SweepMerge(args) => sweep::merge(&args),
+        Command::Check(args) => check::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
     }
 }

@@ -1,0 +1,106 @@
+//! `firetwin check [PATH…] [--junit FILE] [--bless] [--jobs N] [--quiet]`
+//!
+//! Exit code 0 when every verdict and figure is inside its band, 1 when any is outside
+//! (REGRESSED or IMPROVED: an improvement is accepted with `--bless`, not silently), 2 on bad
+//! input (an expect file that does not parse, a malformed band, an unknown figure, a path that
+//! is neither a scenario, an expect file nor a folder). With `--bless` the regression values
+//! are rewritten from the run and the exit code is 1 only if a specification limit is broken.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use super::CliError;
+use crate::check::{self, bless, junit, FigureCheck, Status};
+
+/// The shipped scenarios.
+pub const DEFAULT_DIR: &str = "scenarios";
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scenario files, expect files or folders (default: scenarios/)
+    pub paths: Vec<PathBuf>,
+    /// Write a JUnit XML file: one testcase per scenario and plant
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Rewrite the expected regression values from this run (tolerances kept)
+    #[arg(long)]
+    pub bless: bool,
+    /// Runs at the same time (default: one per core)
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// No closing line on stderr
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn default_dir() -> PathBuf {
+    let local = PathBuf::from(DEFAULT_DIR);
+    if local.is_dir() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_DIR)
+    }
+}
+
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let jobs = match args.jobs {
+        Some(0) => {
+            return Err(CliError::BadArgument {
+                flag: "--jobs",
+                problem: "must be at least 1".into(),
+            })
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let paths = if args.paths.is_empty() {
+        vec![default_dir()]
+    } else {
+        args.paths.clone()
+    };
+    let selection = check::select(&paths)?;
+    let started = Instant::now();
+    let result = check::run(selection, jobs)?;
+    let unknown = result.unknown_figures();
+    if !unknown.is_empty() {
+        for e in &unknown[1..] {
+            eprintln!("firetwin: error: {e}");
+        }
+        return Err(check::CheckError::Expect(unknown[0].clone()).into());
+    }
+    print!("{}", result.table());
+    print!("{}", result.summary());
+    if let Some(file) = &args.junit {
+        bless::write_atomically(file, &junit::to_xml(&result))?;
+    }
+    let mut inside = result.all_inside();
+    if args.bless {
+        let changes = bless::bless(&result)?;
+        if changes.is_empty() {
+            println!("bless: nothing changed");
+        }
+        for c in &changes {
+            println!("bless: {c}");
+        }
+        // What bless cannot accept: a broken specification limit, a refusal it did not write.
+        inside = result.cases.iter().all(|c| {
+            c.outside().all(|r| match &r.source {
+                Some((f, _)) => matches!(f.check, FigureCheck::Regression { .. }),
+                None => !matches!(c.ran, check::Ran::Refused(_)) || r.status == Status::Ok,
+            })
+        });
+    }
+    if !args.quiet {
+        eprintln!(
+            "firetwin: check: {} run(s) in {:.1} s with {jobs} job(s)",
+            result.cases.len(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(if inside {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
