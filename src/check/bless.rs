@@ -88,8 +88,14 @@ pub fn bless(run: &CheckRun) -> Result<Vec<String>, CheckError> {
                 } else {
                     String::new()
                 };
+                // Every value that moved is rewritten; the ones that had left their band say so.
+                let was = match row.status {
+                    Status::Ok => "",
+                    Status::Regressed => ", was REGRESSED",
+                    Status::Improved => ", was IMPROVED",
+                };
                 changes.push(format!(
-                    "{} [{plant}] {}: {} → {}{change}",
+                    "{} [{plant}] {}: {} → {}{change}{was}",
                     file.display(),
                     figure.key,
                     fmt_num(value),
