@@ -372,6 +372,9 @@ impl Mission {
             arm_smc: scenario.arm.smc,
             chassis_smc: scenario.chassis.smc,
             payload_kg,
+            // The scenario's bounds, so that the chassis gains are checked against what the
+            // model-only plant will inject (not the default bounds).
+            disturbances: scenario.disturbances.with_seed(scenario.seed),
             ..ModelRunConfig::default()
         };
         // The slip model belongs to the tracked chassis; the model-only plant (Eq. 9) has no
@@ -494,6 +497,8 @@ struct Runner<'a, P: Plant> {
     samples: Vec<Sample>,
     ending: Option<Ending>,
     last_reference: ChassisReference,
+    /// The configuration the controllers were set up with (logged with the samples).
+    config: ModelRunConfig,
     sensors: faults::FaultySensors,
 }
 
@@ -532,6 +537,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             samples: Vec::new(),
             ending: None,
             last_reference: m.stage1.chassis_reference(0.0),
+            config: *config,
             sensors: faults::FaultySensors::new(&m.scenario.faults, m.scenario.seed),
         }
     }
@@ -871,7 +877,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         };
         let log = RunLog {
             plan: m.stage1.clone(),
-            config: m.run_config,
+            config: self.config,
             samples: self.samples[..stage1_samples].to_vec(),
         };
         Outcome {
