@@ -198,8 +198,9 @@ impl Default for Stage2Config {
         Self {
             dwell_s: 0.6,
             max_flames: 8,
-            // 500 K: flames knocked down by agent read cooler than a full flame, so a
-            // threshold near 1000 K would miss them; glowing char above it is sprayed too.
+            // 350 K (HotSpotOptions' default): flames knocked down by agent read cooler than
+            // a full flame, so a threshold near 1000 K would miss them; glowing char above it
+            // is a hot spot too, and the flicker test keeps it from being sprayed as a flame.
             detection: HotSpotOptions::default(),
         }
     }

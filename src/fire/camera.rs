@@ -359,9 +359,9 @@ pub enum Connectivity {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HotSpotOptions {
-    /// A pixel is hot when it reads above this (K). Default 500 K: far above ambient plus
-    /// noise, below a burning cell (≥ 1000 K at full intensity; ≈ 500 K at a quarter) — but an
-    /// extinguished class A cell reads hot too until its char cools below it.
+    /// A pixel is hot when it reads above this (K). Default 350 K: far above ambient plus
+    /// noise, below a burning cell (≥ 1000 K at full intensity) — but an extinguished class A
+    /// cell reads hot too until its char cools below it (the flicker test tells them apart).
     pub threshold_k: f64,
     /// Components with fewer pixels are ignored. Default 1.
     pub min_pixels: usize,

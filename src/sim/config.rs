@@ -108,7 +108,9 @@ impl Obstacle {
     /// 500 mm wide, `rating` × 100 mm long, 560 mm high, on a 250 mm stand, the stand
     /// included (one box from the ground to the top of the crib). Its long side lies along
     /// the box's x axis, turned by `yaw_rad`; `center_xy_m` is its centre on the ground.
-    /// A stand-in until the fire module provides the real geometry.
+    /// A single box for plant tests that need an obstacle without a fire; a mission's Rapier
+    /// plant takes the fire module's own parts instead (`mission::physics`: the crib, the
+    /// stand rails, the tray walls).
     pub fn class_a_crib(rating: u32, center_xy_m: [f64; 2], yaw_rad: f64) -> Self {
         const WIDTH_M: f64 = 0.5;
         const CRIB_HEIGHT_M: f64 = 0.56;

@@ -11,7 +11,8 @@
 //! # The world
 //! * **Ground**: a fixed box whose top is z = 0 (z up, as in the URDF), friction
 //!   `ground_friction`; **obstacles**: fixed boxes from [`PlantConfig::obstacles`] (the test
-//!   fire's object; [`Obstacle::class_a_crib`] until the fire module provides its geometry).
+//!   fire's solid parts from the fire module, `mission::physics`; [`Obstacle::class_a_crib`]
+//!   is one box for plant tests without a fire).
 //! * **Chassis**: one dynamic rigid body holding every URDF link fixed to the root (chassis,
 //!   tracks, camera mast), and the root of one Rapier multibody. Its frame sits at its centre
 //!   of mass because Rapier integrates a free multibody root about its body origin.
