@@ -264,3 +264,17 @@ fn a_scenario_without_an_expect_file_is_not_checked_and_the_run_says_so() {
     );
     assert!(stdout.contains("0 run(s)"), "{stdout}");
 }
+
+#[test]
+fn plant_restricts_the_check_to_that_plants_expectations() {
+    let (code, stdout, stderr) = run(&["check", "scenarios/class_13a.toml", "--plant", "model"]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let rows: Vec<&str> = stdout.lines().filter(|l| l.contains(".toml ")).collect();
+    assert!(!rows.is_empty(), "{stdout}");
+    assert!(
+        rows.iter()
+            .all(|l| l.split_whitespace().nth(1) == Some("model")),
+        "{stdout}"
+    );
+    assert!(stdout.contains("1 run(s)"), "{stdout}");
+}

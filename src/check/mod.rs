@@ -44,6 +44,22 @@ pub struct Selection {
     pub unchecked: Vec<PathBuf>,
 }
 
+impl Selection {
+    /// Keeps only `plant`'s expectations; a file that names no expectation for it is not
+    /// checked.
+    pub fn only(&mut self, plant: PlantKind) {
+        for f in &mut self.files {
+            f.plants.retain(|p| p.plant == plant);
+        }
+        let (keep, drop): (Vec<_>, Vec<_>) = std::mem::take(&mut self.files)
+            .into_iter()
+            .partition(|f| !f.plants.is_empty());
+        self.files = keep;
+        self.unchecked.extend(drop.into_iter().map(|f| f.scenario));
+        self.unchecked.sort();
+    }
+}
+
 fn is_expect(path: &Path) -> bool {
     path.file_name()
         .and_then(|n| n.to_str())
@@ -422,11 +438,12 @@ impl CheckRun {
             count(Status::Improved)
         );
         for s in &self.unchecked {
-            out.push_str(&format!(
-                "{}: not checked (no {})\n",
-                s.display(),
-                expect::expect_path(s).display()
-            ));
+            let why = if expect::expect_path(s).exists() {
+                "no expectation for this plant in its expect file".to_string()
+            } else {
+                format!("no {}", expect::expect_path(s).display())
+            };
+            out.push_str(&format!("{}: not checked ({why})\n", s.display()));
         }
         out
     }

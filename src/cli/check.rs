@@ -1,4 +1,4 @@
-//! `firetwin check [PATH…] [--junit FILE] [--bless] [--jobs N] [--quiet]`
+//! `firetwin check [PATH…] [--junit FILE] [--bless] [--jobs N] [--plant P] [--quiet]`
 //!
 //! Exit code 0 when every verdict and figure is inside its band, 1 when any is outside
 //! (REGRESSED or IMPROVED: an improvement is accepted with `--bless`, not silently), 2 on bad
@@ -29,6 +29,9 @@ pub struct Args {
     /// Runs at the same time (default: one per core)
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// Check only this plant's expectations (default: every plant each file names)
+    #[arg(long, value_enum)]
+    pub plant: Option<crate::mission::physics::PlantKind>,
     /// No closing line on stderr
     #[arg(long)]
     pub quiet: bool,
@@ -59,7 +62,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     } else {
         args.paths.clone()
     };
-    let selection = check::select(&paths)?;
+    let mut selection = check::select(&paths)?;
+    if let Some(plant) = args.plant {
+        selection.only(plant);
+    }
     let started = Instant::now();
     let result = check::run(selection, jobs)?;
     let unknown = result.unknown_figures();
