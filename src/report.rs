@@ -270,21 +270,37 @@ impl Report {
             "{} — {} fire, {} plant",
             self.scenario, self.fire, self.plant
         );
-        let _ = writeln!(out, "verdict: {verdict}: {}", self.reason);
-        let _ = writeln!(out, "                          firetwin      paper");
         let _ = writeln!(
             out,
-            "  mean edge (s)         {:>10.3} {:>10.3}",
+            "verdict: {verdict}: {} (rests on the fire and agent calibrations, docs/assumptions.md)",
+            self.reason
+        );
+        // What each comparison with the paper is (see README, Status): the timing follows
+        // from the standoff chosen from the paper's timing; the tracking is predicted on the
+        // Rapier plant, and no check of the controllers on the model-only one (they track their
+        // own equations there); Stage II and the verdict rest on the fire model's calibrations.
+        let tracking = if self.plant.starts_with("model") {
+            "no check: the plant is the controllers' own model"
+        } else {
+            "predicted"
+        };
+        let _ = writeln!(
+            out,
+            "                          firetwin      paper   what it is"
+        );
+        let _ = writeln!(
+            out,
+            "  mean edge (s)         {:>10.3} {:>10.3}   by construction (standoff from the paper's timing)",
             t.mean_edge, p.edge_s
         );
         let _ = writeln!(
             out,
-            "  Stage I (s)           {:>10.3} {:>10.3}",
+            "  Stage I (s)           {:>10.3} {:>10.3}   by construction",
             t.stage1, p.stage1_s
         );
         let _ = writeln!(
             out,
-            "  Stage II (s)          {:>10.3} {:>10.3}",
+            "  Stage II (s)          {:>10.3} {:>10.3}   rests on the fire and agent calibrations",
             t.stage2, p.stage2_s
         );
         let _ = writeln!(
@@ -294,17 +310,17 @@ impl Report {
         );
         let _ = writeln!(
             out,
-            "  chassis max e1 (mm)   {:>10.3} {:>10.3}",
+            "  chassis max e1 (mm)   {:>10.3} {:>10.3}   {tracking}",
             c.max_e1_mm, p.max_e1_mm
         );
         let _ = writeln!(
             out,
-            "  chassis max e2 (mm)   {:>10.3} {:>10.3}",
+            "  chassis max e2 (mm)   {:>10.3} {:>10.3}   {tracking}",
             c.max_e2_mm, p.max_e2_mm
         );
         let _ = writeln!(
             out,
-            "  chassis max e3 (°)    {:>10.3} {:>10.3}",
+            "  chassis max e3 (°)    {:>10.3} {:>10.3}   {tracking}; against heading + modelled sideslip",
             c.max_e3_deg, p.max_e3_deg
         );
         let settle = c
@@ -321,12 +337,12 @@ impl Report {
         );
         let _ = writeln!(
             out,
-            "  max sideslip (°)      {:>10.3}          —   (measured; e3 is against heading + modelled sideslip)",
+            "  max sideslip (°)      {:>10.3}          —   measured",
             c.max_sideslip_deg
         );
         let _ = writeln!(
             out,
-            "  nozzle mean |e| (mm)  {:>4.2}/{:.2}/{:.2} {:>5.1}/{:.1}/{:.1}   (X/Y/Z)",
+            "  nozzle mean |e| (mm)  {:>4.2}/{:.2}/{:.2} {:>5.1}/{:.1}/{:.1}   (X/Y/Z) {tracking}",
             a.mean_abs_mm.x,
             a.mean_abs_mm.y,
             a.mean_abs_mm.z,

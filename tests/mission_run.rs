@@ -170,3 +170,21 @@ fn the_summary_puts_the_papers_figures_beside_ours() {
     }
     assert!(text.contains("verdict: "));
 }
+
+/// The summary says what each comparison with the paper is: the timing by construction, the
+/// tracking predicted on the Rapier plant and no check of the controllers on the model-only
+/// one (README, Status).
+#[test]
+fn the_summary_says_what_each_paper_figure_is() {
+    let label = |plant: &str, row: &str| -> String {
+        let out = firetwin(&["run", "--quiet", "--plant", plant]);
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        text.lines()
+            .find(|l| l.trim_start().starts_with(row))
+            .unwrap_or_else(|| panic!("no {row} in {text}"))
+            .to_string()
+    };
+    assert!(label("physics", "Stage I (s)").contains("by construction"));
+    assert!(label("physics", "chassis max e2 (mm)").contains("predicted"));
+    assert!(label("model", "chassis max e2 (mm)").contains("no check"));
+}
