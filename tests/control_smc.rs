@@ -368,21 +368,26 @@ fn twist_loop_keeps_the_mix_at_the_drive_limit() {
     );
 }
 
-/// Along the course: the heading turns by the sideslip angle and the speed is the
-/// velocity's; no sideslip leaves the state as it is.
+/// Along the course: the heading turns by the sideslip, the speed is the one whose forward
+/// part is measured, and the course turns at the yaw rate plus the sideslip's rate; no
+/// sideslip leaves the state as it is.
 #[test]
-fn along_course_turns_the_heading_by_the_sideslip() {
+fn course_of_turns_heading_speed_and_rate_by_the_sideslip() {
     let x = ChassisState {
         phi: 0.3,
         v: 0.8,
         w: 1.0,
         ..Default::default()
     };
-    assert_eq!(x.along_course(0.0), x);
-    let c = x.along_course(-0.09);
-    assert!((c.phi - (0.3 - (0.09f64 / 0.8).atan())).abs() < 1e-12);
-    assert!((c.v - (0.8f64.powi(2) + 0.09f64.powi(2)).sqrt()).abs() < 1e-12);
-    assert_eq!(c.w, x.w);
+    assert_eq!(SideslipFeedForward::default().course_of(&x), x);
+    let ff = SideslipFeedForward {
+        angle: -0.11,
+        rate: -0.25,
+    };
+    let c = ff.course_of(&x);
+    assert!((c.phi - (0.3 - 0.11)).abs() < 1e-12);
+    assert!((c.v - 0.8 / 0.11f64.cos()).abs() < 1e-12);
+    assert!((c.w - 0.75).abs() < 1e-12);
 }
 
 /// `ChassisSmcGains::physics` follows its stated rule: reaching rate 1/(2.5 τ) for the Rapier

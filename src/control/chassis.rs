@@ -236,28 +236,6 @@ pub struct ChassisState {
     pub w: f64,
 }
 
-/// Below this forward speed the sideslip angle is faded out (m/s): atan(v_lat / v) is
-/// ill-defined at rest, and a chassis this slow hardly drifts (a few mm/s, measured).
-pub const COURSE_MIN_SPEED_MPS: f64 = super::slip::SIDESLIP_MIN_SPEED_MPS;
-
-impl ChassisState {
-    /// The chassis seen as a unicycle that moves along its velocity: heading turned by the
-    /// sideslip angle β = atan(v_lat / v) towards the direction the reference point moves,
-    /// speed the velocity along that direction. Eq. 8–10's error kinematics assume no
-    /// sideways motion; a skid-steered chassis drifts out of its turns (v_lat < 0 in a left
-    /// turn), and along its course the kinematics hold exactly. With v_lat = 0 this is the
-    /// state itself.
-    pub fn along_course(&self, v_lateral: f64) -> Self {
-        let beta = (v_lateral / self.v.max(COURSE_MIN_SPEED_MPS)).atan();
-        let (sb, cb) = beta.sin_cos();
-        Self {
-            phi: self.phi + beta,
-            v: self.v * cb + v_lateral * sb,
-            ..*self
-        }
-    }
-}
-
 /// Left and right track speeds (m/s).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct TrackSpeeds {

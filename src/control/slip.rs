@@ -39,8 +39,8 @@
 //! ([`crate::sim::identify`], `firetwin identify-slip`), never typed in. The controllers use
 //! the model in two places: the track speeds for a wanted twist (the inverse kinematics
 //! above), and the sideslip angle β = atan(v_y / v) that turns the chassis heading into its
-//! course (see [`super::ChassisState::along_course`]); what the model gets wrong, the
-//! feedback corrects.
+//! course, anticipated along the reference (see [`super::SideslipFeedForward`]); what the
+//! model gets wrong, the feedback corrects.
 
 use serde::{Deserialize, Serialize};
 
