@@ -371,7 +371,7 @@ pub struct HotSpotOptions {
     pub frame_interval_s: f64,
     /// A flame's readings, less their trend over the frames, must span at least this much
     /// (K); 0 detects by temperature alone. Default 5 K: a flame just hot enough to pass the
-    /// 350 K threshold swings by ±8.6 K ([`FLICKER_FRACTION`] of its 57 K above ambient), while
+    /// 350 K threshold swings by ±8.6 K (`FLICKER_FRACTION` of its 57 K above ambient), while
     /// the camera's default noise (σ 0.5 K) spans ≈ 1 K over 4 frames and char's cooling is a
     /// trend.
     pub min_flicker_k: f64,
