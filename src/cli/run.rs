@@ -137,8 +137,16 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
-    for recorder in std::mem::take(&mut progress.recorders) {
-        recorder.finish()?;
+    let mut recorders = std::mem::take(&mut progress.recorders).into_iter();
+    while let Some(recorder) = recorders.next() {
+        match recorder.finish() {
+            Ok(None) => {}
+            Ok(Some(warning)) => eprintln!("firetwin: warning: {warning}"),
+            Err(e) => {
+                recorders.for_each(Recorder::abort);
+                return Err(e.into());
+            }
+        }
     }
     let report = Report::new(&mission, &outcome, plant_name, wall_s);
     let json = serde_json::to_string_pretty(&report).expect("the report serializes");

@@ -14,8 +14,11 @@ mod blueprint;
 mod plots;
 mod robot;
 mod scene;
+mod viewer;
 
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
@@ -59,6 +62,8 @@ impl Default for RecordRates {
 pub enum RecordError {
     #[error("{what}: {message}")]
     Rerun { what: String, message: String },
+    #[error("cannot connect to {url}: no viewer answers (start `rerun` first)")]
+    NoViewer { url: String },
     #[error("cannot write the recording {file}: {source}")]
     Io {
         file: PathBuf,
@@ -72,6 +77,40 @@ fn rerun_err(what: &str, e: impl std::fmt::Display) -> RecordError {
         what: what.to_string(),
         message: e.to_string(),
     }
+}
+
+/// How long to wait for a viewer to accept a TCP connection before starting.
+pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// How long `finish` waits for a viewer to take what was logged.
+pub const DELIVERY_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// Fails fast when nothing listens at the viewer's address. The Rerun client would retry
+/// forever, and once its queue is full every log call, the final flush and the drop of the
+/// stream block: a run with no viewer would never end.
+fn probe_viewer(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordError> {
+    use rerun::external::re_uri::RedapUri;
+    let uri: RedapUri = url
+        .parse()
+        .map_err(|e| rerun_err(&format!("cannot connect to {url}"), e))?;
+    let RedapUri::Proxy(proxy) = uri else {
+        return Err(rerun_err(
+            &format!("cannot connect to {url}"),
+            "not a viewer's proxy address (rerun+http://HOST:PORT/proxy)",
+        ));
+    };
+    let authority = format!("{}:{}", proxy.origin.host, proxy.origin.port);
+    let addrs = authority
+        .to_socket_addrs()
+        .map_err(|e| rerun_err(&format!("cannot connect to {url}"), e))?;
+    for addr in addrs {
+        if TcpStream::connect_timeout(&addr, CONNECT_TIMEOUT).is_ok() {
+            return Ok(proxy);
+        }
+    }
+    Err(RecordError::NoViewer {
+        url: url.to_string(),
+    })
 }
 
 /// Robot frames buffered before a flush (2 s at 50 Hz).
@@ -91,6 +130,8 @@ pub struct Recorder {
     scene: scene::SceneLogger,
     /// First error met while logging (the run goes on; `finish` reports it).
     error: Option<RecordError>,
+    /// What a viewer did not take (`--connect`).
+    losses: Option<std::sync::Arc<viewer::Losses>>,
 }
 
 fn partial_path(file: &Path) -> PathBuf {
@@ -108,13 +149,21 @@ impl Recorder {
         rates: RecordRates,
     ) -> Result<Self, RecordError> {
         let builder = RecordingStreamBuilder::new("firetwin");
+        let mut losses = None;
         let rec = match &target {
             Target::File(file) => builder
                 .save(partial_path(file))
                 .map_err(|e| rerun_err(&format!("cannot create {}", file.display()), e))?,
-            Target::Connect(url) => builder
-                .connect_grpc_opts(url.clone())
-                .map_err(|e| rerun_err(&format!("cannot connect to {url}"), e))?,
+            Target::Connect(url) => {
+                let proxy = probe_viewer(url)?;
+                let rec = builder
+                    .buffered()
+                    .map_err(|e| rerun_err(&format!("cannot connect to {url}"), e))?;
+                let (sink, lost) = viewer::BoundedGrpcSink::new(rerun::sink::GrpcSink::new(proxy));
+                rec.set_sink(Box::new(sink));
+                losses = Some(lost);
+                rec
+            }
         };
         blueprint::send(&rec).map_err(|e| rerun_err("blueprint", e))?;
         let robot =
@@ -130,6 +179,7 @@ impl Recorder {
             robot,
             scene,
             error: None,
+            losses,
         })
     }
 
@@ -142,7 +192,11 @@ impl Recorder {
     }
 
     /// Sends what is buffered, closes the stream and, for a file, moves it into place.
-    pub fn finish(mut self) -> Result<(), RecordError> {
+    ///
+    /// For a viewer, the wait is bounded by [`DELIVERY_TIMEOUT`]: a viewer that went away
+    /// or stopped reading gives `Ok(Some(warning))` (the run's result stands; the recording
+    /// was not all delivered).
+    pub fn finish(mut self) -> Result<Option<String>, RecordError> {
         let result = self.plots.flush(&self.rec);
         self.keep(result, "plots");
         let result = self.robot.flush(&self.rec);
@@ -153,18 +207,44 @@ impl Recorder {
             self.abort();
             return Err(e);
         }
-        self.rec
-            .flush_blocking()
-            .map_err(|e| rerun_err("flush", e))?;
-        let target = self.target.clone();
-        drop(self.rec);
-        if let Target::File(file) = &target {
-            std::fs::rename(partial_path(file), file).map_err(|source| RecordError::Io {
-                file: file.clone(),
-                source,
-            })?;
+        match self.target.clone() {
+            Target::File(file) => {
+                self.rec
+                    .flush_blocking()
+                    .map_err(|e| rerun_err("flush", e))?;
+                drop(self.rec);
+                std::fs::rename(partial_path(&file), &file).map_err(|source| RecordError::Io {
+                    file: file.clone(),
+                    source,
+                })?;
+                Ok(None)
+            }
+            Target::Connect(url) => {
+                // Flushing and dropping a gRPC stream can block without end on a viewer that
+                // stopped reading: do both on a thread and wait a bounded time.
+                let rec = self.rec;
+                let (done_tx, done_rx) = std::sync::mpsc::channel();
+                std::thread::spawn(move || {
+                    let result = rec.flush_with_timeout(DELIVERY_TIMEOUT);
+                    drop(rec);
+                    let _ = done_tx.send(result);
+                });
+                let lost = self.losses.as_ref().and_then(|l| l.warning(&url));
+                Ok(
+                    match done_rx.recv_timeout(DELIVERY_TIMEOUT + Duration::from_secs(2)) {
+                        _ if lost.is_some() => lost,
+                        Ok(Ok(())) => None,
+                        Ok(Err(e)) => Some(format!(
+                            "the viewer at {url} did not take all of the recording: {e}"
+                        )),
+                        Err(_) => Some(format!(
+                            "the viewer at {url} did not take the recording within {} s",
+                            DELIVERY_TIMEOUT.as_secs()
+                        )),
+                    },
+                )
+            }
         }
-        Ok(())
     }
 
     /// Drops the recording; a file target leaves nothing behind.

@@ -1,0 +1,130 @@
+//! The command line outside the happy path (issue 21): `--connect` with no viewer.
+
+mod common;
+
+use std::io::Read as _;
+use std::net::TcpListener;
+use std::path::Path;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+fn firetwin_cmd() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_firetwin"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd
+}
+
+/// Waits for `child` at most `limit`; kills it and panics if it is still running.
+fn wait_within(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut text = String::new();
+    if let Some(mut err) = child.stderr.take() {
+        err.read_to_string(&mut text).unwrap();
+    }
+    text
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// A loopback port nothing listens on (bound, then closed).
+fn closed_port() -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    drop(listener);
+    port
+}
+
+#[test]
+fn connect_to_a_closed_port_fails_fast_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report.json");
+    let rrd = dir.path().join("run.rrd");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", closed_port());
+    let started = Instant::now();
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--connect", &url, "--report"])
+        .arg(&report)
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_within(&mut child, Duration::from_secs(10), "run --connect");
+    let elapsed = started.elapsed();
+    let stderr = stderr_of(&mut child);
+    let mut stdout = String::new();
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    eprintln!("failed in {:.3} s: {stderr}", elapsed.as_secs_f64());
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].contains(&url), "{stderr}");
+    assert!(lines[0].contains("start `rerun` first"), "{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{:?}",
+        files_in(dir.path())
+    );
+}
+
+#[test]
+fn a_listener_that_never_reads_costs_a_bounded_wait_and_a_warning() {
+    // Accepts connections and never answers: the Rerun client would queue and then block
+    // every log call without end.
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        let mut held = Vec::new();
+        for stream in listener.incoming() {
+            held.push(stream);
+        }
+    });
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let started = Instant::now();
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--plant", "model", "--connect", &url])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_within(&mut child, Duration::from_secs(40), "run --connect");
+    let stderr = stderr_of(&mut child);
+    eprintln!(
+        "ended in {:.1} s: {stderr}",
+        started.elapsed().as_secs_f64()
+    );
+    // The run's verdict stands (the 20A case passes on the model plant).
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains(&url),
+        "{stderr}"
+    );
+}
