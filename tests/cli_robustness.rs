@@ -1,4 +1,5 @@
-//! The command line outside the happy path (issue 21): `--connect` with no viewer.
+//! The command line outside the happy path (issue 21): `--connect` with no viewer, a closed
+//! stdout.
 
 mod common;
 
@@ -127,4 +128,73 @@ fn a_listener_that_never_reads_costs_a_bounded_wait_and_a_warning() {
         stderr.contains("warning") && stderr.contains(&url),
         "{stderr}"
     );
+}
+
+/// Runs firetwin with a stdout whose reader is already gone: every write fails with EPIPE.
+fn with_closed_stdout(args: &[&str]) -> (ExitStatus, String) {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let mut child = firetwin_cmd()
+        .args(args)
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = stderr_of(&mut child);
+    let status = wait_within(&mut child, Duration::from_secs(120), &args.join(" "));
+    (status, stderr)
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("shard.json");
+    let made = firetwin_cmd()
+        .args([
+            "sweep",
+            "scenarios/class_20a.toml",
+            "--plant",
+            "model",
+            "--quiet",
+            "--set",
+            "chassis.speed_mps=0.88:0.88:1",
+            "--shard",
+            "1/1",
+            "--out",
+        ])
+        .arg(&shard)
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{made:?}");
+    let shard = shard.to_str().unwrap();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["dynamics", "--q", "0,0.5,0.2,0", "--json"],
+        vec!["dynamics", "--q", "0,0.5,0.2,0"],
+        vec!["inspect"],
+        vec!["inspect", "--json"],
+        vec!["run", "--plant", "model", "--quiet"],
+        vec!["run", "--plant", "model", "--quiet", "--json"],
+        vec![
+            "sweep",
+            "scenarios/class_20a.toml",
+            "--plant",
+            "model",
+            "--quiet",
+            "--set",
+            "chassis.speed_mps=0.88:0.88:1",
+        ],
+        vec!["sweep-merge", shard],
+    ];
+    for args in &cases {
+        let (status, stderr) = with_closed_stdout(args);
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("failed printing"),
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            stderr.is_empty(),
+            "{args:?}: nothing on stderr, got {stderr}"
+        );
+        assert_eq!(status.code(), Some(0), "{args:?}: {stderr}");
+    }
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 
-use super::{load_robot, parse_numbers, print_json, CliError};
+use super::{load_robot, outln, parse_numbers, print_json, CliError};
 use crate::robot::kinematics::Q_NAMES;
 use crate::robot::ArmDynamics;
 
@@ -92,39 +92,44 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         joint_limit_violation: model.limits.check(&q).err().map(|e| e.to_string()),
     };
     if args.json {
-        print_json(&report);
+        print_json(&report)
     } else {
-        print_table(&report);
+        super::emit(&table(&report))
     }
-    Ok(())
 }
 
-fn print_table(r: &Report) {
-    println!(
+fn table(r: &Report) -> String {
+    let mut out = String::new();
+    outln!(
+        out,
         "URDF: {}   payload {:.2} kg   g = {} m/s²",
-        r.urdf, r.payload_kg, r.gravity_mps2
+        r.urdf,
+        r.payload_kg,
+        r.gravity_mps2
     );
-    println!(
+    outln!(
+        out,
         "q  = [{}] rad\nq̇  = [{}] rad/s",
         join(&r.q, 6),
         join(&r.qd, 6)
     );
     if let Some(v) = &r.joint_limit_violation {
-        println!("note: this pose is outside the joint limits: {v}");
+        outln!(out, "note: this pose is outside the joint limits: {v}");
     }
-    println!("M(q) [kg·m²]:");
+    outln!(out, "M(q) [kg·m²]:");
     for row in &r.M {
-        println!("  [{}]", join(row, 6));
+        outln!(out, "  [{}]", join(row, 6));
     }
-    println!("C(q, q̇) [kg·m²/s]:");
+    outln!(out, "C(q, q̇) [kg·m²/s]:");
     for row in &r.C {
-        println!("  [{}]", join(row, 6));
+        outln!(out, "  [{}]", join(row, 6));
     }
-    println!("C q̇ = [{}] N·m", join(&r.C_qd, 6));
-    println!("G(q) = [{}] N·m", join(&r.G, 6));
-    println!("Static torque against the effort limits:");
+    outln!(out, "C q̇ = [{}] N·m", join(&r.C_qd, 6));
+    outln!(out, "G(q) = [{}] N·m", join(&r.G, 6));
+    outln!(out, "Static torque against the effort limits:");
     for i in 0..4 {
-        println!(
+        outln!(
+            out,
             "  {:<14}{:>10.2} N·m of {:>6.0} N·m  ({:>5.1} %)",
             Q_NAMES[i],
             r.tau_static[i],
@@ -132,7 +137,8 @@ fn print_table(r: &Report) {
             100.0 * r.effort_ratio[i]
         );
     }
-    println!(
+    outln!(
+        out,
         "{}",
         if r.within_effort_limits {
             "The actuators hold this pose."
@@ -140,6 +146,7 @@ fn print_table(r: &Report) {
             "The actuators CANNOT hold this pose."
         }
     );
+    out
 }
 
 fn join(values: &[f64], digits: usize) -> String {

@@ -69,9 +69,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     );
     match &args.out {
         Some(file) => super::run::write_atomically(file, &text),
-        None => {
-            print!("{text}");
-            Ok(())
-        }
+        None => super::emit(&text),
     }
 }

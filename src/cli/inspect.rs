@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::{load_robot, parse_numbers, print_json, CliError};
+use super::{load_robot, outln, parse_numbers, print_json, CliError};
 use crate::robot::kinematics::Q_NAMES;
 use crate::robot::{ArmGeometry, ArmLimits, ChassisGeometry, RobotModel, Workspace};
 
@@ -84,11 +84,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         points,
     };
     if args.json {
-        print_json(&report);
+        print_json(&report)
     } else {
-        print_table(&report);
+        super::emit(&table(&report))
     }
-    Ok(())
 }
 
 fn check_point(model: &RobotModel, spec: &str) -> Result<PointCheck, CliError> {
@@ -109,10 +108,11 @@ fn check_point(model: &RobotModel, spec: &str) -> Result<PointCheck, CliError> {
     })
 }
 
-fn print_table(r: &Report) {
+fn table(r: &Report) -> String {
+    let mut out = String::new();
     let g = r.geometry_m;
-    println!("URDF: {}", r.urdf);
-    println!("Arm geometry (Table 2), from the joint origins:");
+    outln!(out, "URDF: {}", r.urdf);
+    outln!(out, "Arm geometry (Table 2), from the joint origins:");
     for (name, value, from) in [
         ("a1", g.a1, "joint_b origin x"),
         ("d1", g.d1, "joint_b origin z"),
@@ -122,12 +122,13 @@ fn print_table(r: &Report) {
         ("a5", g.a5, "joint_nozzle origin x"),
         ("y5P", g.y5p, "joint_nozzle origin z"),
     ] {
-        println!("  {name:<4}{:>9.1} mm   {from}", value * 1000.0);
+        outln!(out, "  {name:<4}{:>9.1} mm   {from}", value * 1000.0);
     }
     let l = r.limits;
-    println!("Joint limits (paper coordinates, absolute angles):");
+    outln!(out, "Joint limits (paper coordinates, absolute angles):");
     for i in 0..4 {
-        println!(
+        outln!(
+            out,
             "  {:<14}{:>8.2}° .. {:>7.2}°   |q̇| ≤ {:.2} rad/s   |τ| ≤ {:.0} N·m",
             Q_NAMES[i],
             l.q_lower[i].to_degrees(),
@@ -136,13 +137,14 @@ fn print_table(r: &Report) {
             l.tau_max[i]
         );
     }
-    println!(
+    outln!(
+        out,
         "  {:<14}{:>8.2}° .. {:>7.2}°   (angle between links 2 and 3, from joint_d)",
         "ψ",
         l.psi_min.to_degrees(),
         l.psi_max.to_degrees()
     );
-    println!(
+    outln!(out,
         "Reach: r_min {:.1} mm, r_max {:.1} mm (joint B to wrist); P reaches {:.1} mm from the base axis",
         r.reach.r_min_m * 1000.0,
         r.reach.r_max_m * 1000.0,
@@ -155,7 +157,7 @@ fn print_table(r: &Report) {
         .fold((f64::MAX, f64::MIN), |(lo, hi), p| {
             (lo.min(p[1]), hi.max(p[1]))
         });
-    println!(
+    outln!(out,
         "Workspace of P at θ4 = {:.1}°: z from {:.1} to {:.1} mm ({} boundary points; --json lists them)",
         r.workspace.theta4.to_degrees(),
         zmin * 1000.0,
@@ -163,7 +165,7 @@ fn print_table(r: &Report) {
         r.workspace.boundary.len()
     );
     let c = r.chassis;
-    println!(
+    outln!(out,
         "Chassis: track gauge {:.0} mm, track {:.0} × {:.0} mm, mass {:.1} kg; arm base at ({:.0}, {:.0}, {:.0}) mm; arm mass {:.1} kg",
         c.track_gauge * 1000.0,
         c.track_length * 1000.0,
@@ -176,7 +178,8 @@ fn print_table(r: &Report) {
     );
     for p in &r.points {
         match (&p.q_rad, &p.reason) {
-            (Some(q), _) => println!(
+            (Some(q), _) => outln!(
+                out,
                 "Point {}: reachable, q = [{:.2}°, {:.2}°, {:.2}°, {:.2}°]",
                 p.name,
                 q[0].to_degrees(),
@@ -184,8 +187,9 @@ fn print_table(r: &Report) {
                 q[2].to_degrees(),
                 q[3].to_degrees()
             ),
-            (None, Some(reason)) => println!("Point {}: NOT reachable: {reason}", p.name),
+            (None, Some(reason)) => outln!(out, "Point {}: NOT reachable: {reason}", p.name),
             (None, None) => {}
         }
     }
+    out
 }

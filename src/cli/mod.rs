@@ -54,6 +54,8 @@ pub enum CliError {
     Sweep(#[from] crate::sweep::SweepError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
+    #[error("cannot write to stdout: {0}")]
+    Stdout(#[source] std::io::Error),
     #[error("cannot write {file}: {source}")]
     Write {
         file: PathBuf,
@@ -117,10 +119,33 @@ pub fn parse_numbers<const N: usize>(flag: &'static str, text: &str) -> Result<[
     Ok(out)
 }
 
-/// Prints JSON to stdout.
-fn print_json(value: &impl serde::Serialize) {
-    println!(
-        "{}",
-        serde_json::to_string_pretty(value).expect("report types serialize")
-    );
+/// Prints JSON to stdout (see [`emit`]).
+fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    let mut text = serde_json::to_string_pretty(value).expect("report types serialize");
+    text.push('\n');
+    emit(&text)
 }
+
+/// Writes a command's output to stdout. A reader that went away (`… | head`) ends the
+/// output quietly, as Unix tools do: the rest is not written and the command ends with the
+/// exit code it would have had. Any other failure to write is an error (exit 2).
+pub fn emit(text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Stdout(e)),
+        _ => Ok(()),
+    }
+}
+
+/// `writeln!` into a `String` buffer (the command's output, written by [`emit`]).
+macro_rules! outln {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        writeln!($out, $($arg)*).expect("writing to a String cannot fail")
+    }};
+}
+pub(crate) use outln;

@@ -154,9 +154,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         write_atomically(file, &json)?;
     }
     if args.json {
-        println!("{json}");
+        super::emit(&format!("{json}\n"))?;
     } else {
-        print!("{}", report.summary());
+        super::emit(&report.summary())?;
     }
     Ok(ExitCode::from(report.exit_code()))
 }

@@ -82,7 +82,7 @@ fn formats(outs: &[PathBuf]) -> Result<Vec<(PathBuf, Format)>, CliError> {
 
 fn write(result: &SweepFile, outs: &[(PathBuf, Format)]) -> Result<(), CliError> {
     if outs.is_empty() {
-        print!("{}", result.to_csv());
+        super::emit(&result.to_csv())?;
     }
     for (file, format) in outs {
         let text = match format {
