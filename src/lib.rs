@@ -11,6 +11,7 @@
 pub mod cli;
 pub mod control;
 pub mod fire;
+pub mod interrupt;
 pub mod mission;
 pub mod modelsim;
 pub mod plan;

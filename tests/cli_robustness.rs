@@ -1,13 +1,15 @@
 //! The command line outside the happy path (issue 21): `--connect` with no viewer, a closed
-//! stdout.
+//! stdout, SIGINT and SIGTERM in the middle of `run` and `sweep`.
 
 mod common;
 
 use std::io::Read as _;
 use std::net::TcpListener;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
+
+use common::repo_path;
 
 fn firetwin_cmd() -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_firetwin"));
@@ -197,4 +199,147 @@ fn a_closed_stdout_ends_every_command_quietly() {
         );
         assert_eq!(status.code(), Some(0), "{args:?}: {stderr}");
     }
+}
+
+fn signal(child: &Child, name: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{name}");
+}
+
+/// Polls until `ready` holds; panics if the child ends first or it takes a minute.
+fn wait_for(child: &mut Child, what: &str, ready: impl Fn() -> bool) {
+    let started = Instant::now();
+    while !ready() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("ended ({status}) before {what}: {}", stderr_of(child));
+        }
+        assert!(started.elapsed() < Duration::from_secs(60), "no {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn stop_a_run(sig: &str, code: i32) {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let report = dir.path().join("report.json");
+    let partial = dir.path().join("run.rrd.partial");
+    // The Rapier plant: about 1.6 s of simulation, long enough to be stopped in the middle.
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--plant", "physics", "--rrd"])
+        .arg(&rrd)
+        .arg("--report")
+        .arg(&report)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, "the recording", || partial.exists());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended too soon"
+    );
+    signal(&child, sig);
+    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped run");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted by SIG{sig}")),
+        "{stderr}"
+    );
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "left behind: {:?}",
+        files_in(dir.path())
+    );
+}
+
+#[test]
+fn sigterm_stops_a_run_and_removes_the_recording() {
+    stop_a_run("TERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_run_and_removes_the_recording() {
+    stop_a_run("INT", 130);
+}
+
+fn sweep_dirs(tmp: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(tmp)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("firetwin-sweep-")
+        })
+        .collect()
+}
+
+fn stop_a_sweep(sig: &str, code: i32) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    // 40 model-only variants one at a time: several seconds.
+    let mut child = firetwin_cmd()
+        .env("TMPDIR", tmp.path())
+        .args([
+            "sweep",
+            repo_path("scenarios/class_20a.toml").to_str().unwrap(),
+            "--plant",
+            "model",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--set",
+            "chassis.speed_mps=0.80:0.90:40",
+            "--out",
+        ])
+        .arg(out.path().join("rows.json"))
+        .arg("--out")
+        .arg(out.path().join("rows.csv"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, "the sweep's temporary directory", || {
+        !sweep_dirs(tmp.path()).is_empty()
+    });
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the sweep ended too soon"
+    );
+    signal(&child, sig);
+    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped sweep");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted by SIG{sig}")),
+        "{stderr}"
+    );
+    assert!(
+        sweep_dirs(tmp.path()).is_empty(),
+        "left behind: {:?}",
+        sweep_dirs(tmp.path())
+    );
+    assert!(
+        files_in(out.path()).is_empty(),
+        "left behind: {:?}",
+        files_in(out.path())
+    );
+}
+
+#[test]
+fn sigterm_stops_a_sweep_and_removes_its_files() {
+    stop_a_sweep("TERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_sweep_and_removes_its_files() {
+    stop_a_sweep("INT", 130);
 }

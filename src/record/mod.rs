@@ -8,7 +8,8 @@
 //! row costs more than the simulation; 3D state is logged at `rate_3d_hz`.
 //!
 //! A file recording is written to `FILE.partial` and renamed to FILE by [`Recorder::finish`],
-//! so a run that fails leaves no half-written recording behind.
+//! so a run that fails leaves no half-written recording behind; a SIGINT or SIGTERM removes
+//! `FILE.partial` (see `interrupt`).
 
 mod blueprint;
 mod plots;
@@ -151,9 +152,15 @@ impl Recorder {
         let builder = RecordingStreamBuilder::new("firetwin");
         let mut losses = None;
         let rec = match &target {
-            Target::File(file) => builder
-                .save(partial_path(file))
-                .map_err(|e| rerun_err(&format!("cannot create {}", file.display()), e))?,
+            Target::File(file) => crate::interrupt::locked(|cleanup| {
+                let partial = partial_path(file);
+                cleanup.remove_on_signal(&partial);
+                builder.save(&partial).map_err(|e| {
+                    let _ = std::fs::remove_file(&partial);
+                    cleanup.forget(&partial);
+                    rerun_err(&format!("cannot create {}", file.display()), e)
+                })
+            })?,
             Target::Connect(url) => {
                 let proxy = probe_viewer(url)?;
                 let rec = builder
@@ -165,10 +172,25 @@ impl Recorder {
                 rec
             }
         };
-        blueprint::send(&rec).map_err(|e| rerun_err("blueprint", e))?;
-        let robot =
-            robot::RobotLogger::new(&rec, &mission.model).map_err(|e| rerun_err("robot", e))?;
-        let scene = scene::SceneLogger::new(&rec, mission).map_err(|e| rerun_err("scene", e))?;
+        // A failure here must not leave the file behind either.
+        let fixed = (|| {
+            blueprint::send(&rec).map_err(|e| rerun_err("blueprint", e))?;
+            let robot =
+                robot::RobotLogger::new(&rec, &mission.model).map_err(|e| rerun_err("robot", e))?;
+            let scene =
+                scene::SceneLogger::new(&rec, mission).map_err(|e| rerun_err("scene", e))?;
+            Ok((robot, scene))
+        })();
+        let (robot, scene) = match fixed {
+            Ok(parts) => parts,
+            Err(e) => {
+                drop(rec);
+                if let Target::File(file) = &target {
+                    crate::interrupt::remove(&partial_path(file));
+                }
+                return Err(e);
+            }
+        };
         Ok(Self {
             rec,
             target,
@@ -213,9 +235,11 @@ impl Recorder {
                     .flush_blocking()
                     .map_err(|e| rerun_err("flush", e))?;
                 drop(self.rec);
-                std::fs::rename(partial_path(&file), &file).map_err(|source| RecordError::Io {
-                    file: file.clone(),
-                    source,
+                crate::interrupt::rename(&partial_path(&file), &file).map_err(|source| {
+                    RecordError::Io {
+                        file: file.clone(),
+                        source,
+                    }
                 })?;
                 Ok(None)
             }
@@ -252,7 +276,7 @@ impl Recorder {
         let target = self.target.clone();
         drop(self.rec);
         if let Target::File(file) = &target {
-            let _ = std::fs::remove_file(partial_path(file));
+            crate::interrupt::remove(&partial_path(file));
         }
     }
 }

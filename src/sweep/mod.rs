@@ -192,15 +192,20 @@ impl Sweep {
         jobs: usize,
         progress: &ProgressBar,
     ) -> Result<Vec<Row>, SweepError> {
-        let dir = tempfile::Builder::new()
-            .prefix("firetwin-sweep-")
-            .tempdir()
-            .map_err(io_err(&std::env::temp_dir()))?;
+        // Created and registered as one step: a signal removes it (see `interrupt`).
+        let dir = crate::interrupt::locked(|cleanup| {
+            let dir = tempfile::Builder::new()
+                .prefix("firetwin-sweep-")
+                .tempdir()
+                .map_err(io_err(&std::env::temp_dir()))?;
+            cleanup.remove_on_signal(dir.path());
+            Ok::<_, SweepError>(dir)
+        })?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
             .map_err(|e| SweepError::Usage(format!("--jobs {jobs}: {e}")))?;
-        pool.install(|| {
+        let rows = pool.install(|| {
             variants
                 .par_iter()
                 .map(|&index| {
@@ -209,7 +214,12 @@ impl Sweep {
                     row
                 })
                 .collect()
-        })
+        });
+        crate::interrupt::locked(|cleanup| {
+            cleanup.forget(dir.path());
+            drop(dir);
+        });
+        rows
     }
 
     /// Writes variant `index`'s files under `root`, runs it, and removes them.
