@@ -447,6 +447,41 @@ impl Scenario {
     }
 }
 
+/// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte
+/// range, if the text sets it (as a table's key, a dotted key or in an inline table).
+pub fn key_span(text: &str, key: &str) -> Option<Range<usize>> {
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut table = doc.as_item().as_table_like()?;
+    let mut parts = key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        if parts.peek().is_none() {
+            return table.key(part)?.span();
+        }
+        table = table.get(part)?.as_table_like()?;
+    }
+    None
+}
+
+impl Scenario {
+    /// An error about the dotted `key`, at the line and column where `text` sets it; `None`
+    /// when the text does not set it (a default value).
+    pub fn error_at_key(
+        file: &Path,
+        text: &str,
+        key: &str,
+        message: impl Into<String>,
+    ) -> Option<ScenarioError> {
+        let span = key_span(text, key)?;
+        let (position, _) = locate(text, span.start);
+        Some(ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            at: At(Some(position)),
+            key: KeyPrefix(Some(key.to_string())),
+            message: message.into(),
+        })
+    }
+}
+
 /// A path from a scenario, relative to the scenario file's folder unless absolute.
 fn resolve(scenario_file: &Path, given: &Path) -> PathBuf {
     if given.is_absolute() {

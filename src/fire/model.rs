@@ -186,13 +186,14 @@ impl FireModel {
             false,
             "a finite time >= 0 s",
         )?;
-        check_min(
-            "fire.model.hold_s",
-            self.hold_s,
-            0.0,
-            false,
-            "a finite time >= 0 s",
-        )?;
+        // The hold is simulated in 0.1 s steps after the mission: bounded as `time.hold_s`.
+        if !(self.hold_s >= 0.0 && self.hold_s <= crate::mission::HOLD_S.1) {
+            return Err(FireError::InvalidParameter {
+                field: "fire.model.hold_s",
+                value: self.hold_s,
+                expected: "a time in [0, 3600] s",
+            });
+        }
         Ok(())
     }
 }

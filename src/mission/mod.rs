@@ -173,10 +173,78 @@ fn count_by_surface(fire: &TestFire, field: &FireField) -> Vec<(&'static str, us
 /// Upper bound of `time.max_sim_s` (s).
 pub const MAX_SIM_S: f64 = 3600.0;
 
+/// `time.control_period_s` (s): 0.1 ms to 10 ms. With `MAX_SIM_S` this bounds a run at
+/// 3.6·10⁷ control steps.
+pub const CONTROL_PERIOD_S: (f64, f64) = (1e-4, 0.01);
+/// `time.fire_period_s` (s): a whole multiple of the control period, at most 1 s.
+pub const MAX_FIRE_PERIOD_S: f64 = 1.0;
+/// `time.hold_s` (s): the re-ignition hold (EN 3 asks 180 s for class A); it is simulated in
+/// 0.1 s steps after the mission.
+pub const HOLD_S: (f64, f64) = (0.0, 3600.0);
+/// `record.rate_3d_hz` (Hz).
+pub const RATE_3D_HZ: (f64, f64) = (0.1, 1000.0);
+/// `record.plot_every` (control steps).
+pub const PLOT_EVERY: (u32, u32) = (1, 10_000);
+/// `disturbances.knot_s` (s): the disturbance signal holds `max_sim_s / knot_s` knots.
+pub const KNOT_S: (f64, f64) = (1e-3, 10.0);
+
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
     MissionError::Invalid {
         file: file.to_path_buf(),
         message: message.into(),
+    }
+}
+
+/// A number as a person reads it: `1e-9`, `1e300`, `0.001`.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `KEY: v is outside [lo, hi] UNIT` unless `lo ≤ v ≤ hi` (NaN is outside).
+fn in_range(
+    file: &Path,
+    key: &str,
+    v: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+) -> Result<(), MissionError> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            file,
+            format!(
+                "{key}: {} is outside the range [{}, {}] {unit}",
+                num(v),
+                num(lo),
+                num(hi)
+            ),
+        ))
+    }
+}
+
+/// A post-parse error that names a key (`time.hold_s: …`) moved to the line and column
+/// where the scenario text sets that key; unchanged when the text does not set it.
+fn at_key(e: MissionError, text: &str) -> MissionError {
+    let MissionError::Invalid { file, message } = e else {
+        return e;
+    };
+    let located = message.split_once(": ").and_then(|(key, rest)| {
+        let dotted = !key.is_empty()
+            && key
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
+        dotted
+            .then(|| Scenario::error_at_key(&file, text, key, rest))
+            .flatten()
+    });
+    match located {
+        Some(located) => MissionError::Scenario(located),
+        None => MissionError::Invalid { file, message },
     }
 }
 
@@ -192,7 +260,7 @@ impl Mission {
         })?;
         let text = crate::scenario::decode(scenario_path, &bytes)?;
         scenario.load_slip_model(scenario_path, text)?;
-        Self::from_parts(scenario, scenario_path, model)
+        Self::from_parts(scenario, scenario_path, model).map_err(|e| at_key(e, text))
     }
 
     /// Checks a parsed scenario against a loaded robot, without touching the file system;
@@ -221,17 +289,24 @@ impl Mission {
             other => invalid(file, format!("plant: {other}")),
         })?;
         let t = &scenario.time;
-        if !(t.control_period_s > 0.0 && t.control_period_s <= 0.01) {
-            return Err(invalid(
-                file,
-                "time.control_period_s: must be in (0, 0.01] s",
-            ));
-        }
+        in_range(
+            file,
+            "time.control_period_s",
+            t.control_period_s,
+            CONTROL_PERIOD_S,
+            "s",
+        )?;
         let ratio = t.fire_period_s / t.control_period_s;
-        if !(ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
+        if !(ratio >= 1.0
+            && (ratio - ratio.round()).abs() < 1e-9
+            && t.fire_period_s <= MAX_FIRE_PERIOD_S)
+        {
             return Err(invalid(
                 file,
-                "time.fire_period_s: must be a whole multiple (≥ 1) of time.control_period_s",
+                format!(
+                    "time.fire_period_s: {} must be a whole multiple (≥ 1) of time.control_period_s, at most {MAX_FIRE_PERIOD_S} s",
+                    num(t.fire_period_s)
+                ),
             ));
         }
         // An hour is far beyond any extinguisher's discharge; the bound keeps the buffers
@@ -243,20 +318,26 @@ impl Mission {
             ));
         }
         if let Some(hold) = t.hold_s {
-            if !(hold >= 0.0 && hold.is_finite()) {
-                return Err(invalid(file, "time.hold_s: must be a finite time ≥ 0 s"));
-            }
+            in_range(file, "time.hold_s", hold, HOLD_S, "s")?;
         }
         let rec = &scenario.record;
-        if !(rec.rate_3d_hz > 0.0 && rec.rate_3d_hz.is_finite()) {
+        in_range(file, "record.rate_3d_hz", rec.rate_3d_hz, RATE_3D_HZ, "Hz")?;
+        if !(PLOT_EVERY.0..=PLOT_EVERY.1).contains(&rec.plot_every) {
             return Err(invalid(
                 file,
-                "record.rate_3d_hz: must be a finite rate > 0 Hz",
+                format!(
+                    "record.plot_every: {} is outside the range [{}, {}] control steps",
+                    rec.plot_every, PLOT_EVERY.0, PLOT_EVERY.1
+                ),
             ));
         }
-        if rec.plot_every == 0 {
-            return Err(invalid(file, "record.plot_every: must be ≥ 1 control step"));
-        }
+        in_range(
+            file,
+            "disturbances.knot_s",
+            scenario.disturbances.knot_s,
+            KNOT_S,
+            "s",
+        )?;
         let sp = &scenario.spray;
         if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
             return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));

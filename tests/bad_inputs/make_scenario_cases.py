@@ -75,11 +75,24 @@ case("zero_charge.toml", edit("charge_kg = 6.0", "charge_kg = 0.0"),
 case("negative_discharge_time.toml", edit("discharge_time_s = 15.0", "discharge_time_s = -1"),
      "must be a finite number > 0, found -1", at="discharge_time_s = |-1", field="extinguisher.discharge_time_s")
 case("negative_control_period.toml", append("[time]\ncontrol_period_s = -0.001\n"),
-     "must be in (0, 0.01] s", field="time.control_period_s")
+     "-0.001 is outside the range [1e-4, 0.01] s", at="control_period_s = -",
+     field="time.control_period_s")
+# Once accepted, and a run of 3600 s at 1 ns never ended.
+case("tiny_control_period.toml", append("[time]\ncontrol_period_s = 1e-9\n"),
+     "1e-9 is outside the range [1e-4, 0.01] s", at="control_period_s = 1e-9",
+     field="time.control_period_s")
+case("dotted_control_period.toml", BASE.replace("seed = 20", "seed = 20\ntime.control_period_s = 1e-9", 1),
+     "1e-9 is outside the range [1e-4, 0.01] s", at="time.|control_period_s = 1e-9",
+     field="time.control_period_s")
+case("long_fire_period.toml", append("[time]\nfire_period_s = 5.0\n"),
+     "at most 1 s", at="fire_period_s = 5.0", field="time.fire_period_s")
 case("fire_period_not_a_multiple.toml", append("[time]\nfire_period_s = 0.0015\n"),
      "must be a whole multiple", field="time.fire_period_s")
-case("negative_hold.toml", append("[time]\nhold_s = -180.0\n"), "must be a finite time ≥ 0 s",
-     field="time.hold_s")
+case("negative_hold.toml", append("[time]\nhold_s = -180.0\n"),
+     "-180 is outside the range [0, 3600] s", at="hold_s = -180.0", field="time.hold_s")
+# The hold is simulated in 0.1 s steps: 1e300 s never ended.
+case("endless_hold.toml", append("[time]\nhold_s = 1e300\n"),
+     "1e300 is outside the range [0, 3600] s", at="hold_s = 1e300", field="time.hold_s")
 # Once an allocation sized by it aborted the process.
 case("max_sim_too_long.toml", append("[time]\nmax_sim_s = 1e12\n"), "must be in (0, 3600] s",
      field="time.max_sim_s")
@@ -98,7 +111,17 @@ case("seed_too_big.toml", edit("seed = 20", "seed = 18446744073709551616"),
 case("zero_camera_width.toml", append("[camera]\nwidth = 0\n"), "an image size in 1..=8192",
      field="camera.width")
 case("zero_record_rate.toml", append("[record]\nrate_3d_hz = 0.0\n"),
-     "must be a finite rate > 0 Hz", field="record.rate_3d_hz")
+     "0 is outside the range [0.1, 1000] Hz", at="rate_3d_hz = 0.0", field="record.rate_3d_hz")
+case("huge_record_rate.toml", append("[record]\nrate_3d_hz = 1e9\n"),
+     "1e9 is outside the range [0.1, 1000] Hz", at="rate_3d_hz = 1e9", field="record.rate_3d_hz")
+case("zero_plot_every.toml", append("[record]\nplot_every = 0\n"),
+     "0 is outside the range [1, 10000] control steps", at="plot_every = 0",
+     field="record.plot_every")
+case("endless_model_hold.toml", append("[fire.model]\nhold_s = 1e300\n"),
+     "a time in [0, 3600] s", field="fire.model.hold_s")
+# The disturbance signal holds max_sim_s / knot_s knots.
+case("tiny_disturbance_knot.toml", append("[disturbances]\nknot_s = 1e-9\n"),
+     "1e-9 is outside the range [0.001, 10] s", at="knot_s = 1e-9", field="disturbances.knot_s")
 case("zero_plant_substeps.toml", append("[plant]\nsubsteps = 0\n"), "must be in 1..=100",
      field="plant.substeps")
 case("negative_arm_gain.toml", append("[arm.smc]\nlambda = [-1.0, 20.0, 20.0, 20.0]\n"),
