@@ -402,6 +402,15 @@ impl Scenario {
         if let Err(e) = crate::fire::rating_source(scenario.fire.class, *rating.get_ref()) {
             return Err(Self::error_at(file, text, rating.span(), e.to_string()));
         }
+        // One source for each setting: the mission sets these on the Rapier plant itself,
+        // so a value in `[plant]` would be silently overwritten.
+        for (key, source) in MISSION_SETS_IN_PLANT {
+            let dotted = format!("plant.{key}");
+            let message = format!("the mission sets this from {source}; remove it from [plant]");
+            if let Some(e) = Self::error_at_key(file, text, &dotted, message) {
+                return Err(e);
+            }
+        }
         Ok(scenario)
     }
 
@@ -446,6 +455,14 @@ impl Scenario {
         invalid(file, text, Some(span), message.into())
     }
 }
+
+/// `[plant]` keys that the mission sets itself, and where each comes from.
+pub const MISSION_SETS_IN_PLANT: [(&str, &str); 4] = [
+    ("control_period_s", "`time.control_period_s`"),
+    ("seed", "the scenario's `seed`"),
+    ("payload_kg", "`robot.payload_kg`"),
+    ("obstacles", "the test fire's solid parts (`[fire]`)"),
+];
 
 /// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte
 /// range, if the text sets it (as a table's key, a dotted key or in an inline table).

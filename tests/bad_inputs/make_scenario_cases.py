@@ -119,6 +119,18 @@ case("zero_plot_every.toml", append("[record]\nplot_every = 0\n"),
      field="record.plot_every")
 case("endless_model_hold.toml", append("[fire.model]\nhold_s = 1e300\n"),
      "a time in [0, 3600] s", field="fire.model.hold_s")
+# One source for each setting: the mission overwrote these in [plant] without a word.
+case("plant_control_period.toml", append("[plant]\ncontrol_period_s = 0.002\n"),
+     "the mission sets this from `time.control_period_s`; remove it from [plant]",
+     at="control_period_s = 0.002", field="plant.control_period_s")
+case("plant_seed.toml", append("[plant]\nseed = 7\n"),
+     "the mission sets this from the scenario's `seed`", at="seed = 7", field="plant.seed")
+case("plant_payload.toml", append("[plant]\npayload_kg = 3.0\n"),
+     "the mission sets this from `robot.payload_kg`", at="payload_kg = 3.0",
+     field="plant.payload_kg")
+case("plant_obstacles.toml", append("[[plant.obstacles]]\ncenter_m = [0.0, 0.0, 0.5]\nhalf_extents_m = [0.1, 0.1, 0.1]\n"),
+     "the mission sets this from the test fire's solid parts", at="|obstacles]]",
+     field="plant.obstacles")
 # The disturbance signal holds max_sim_s / knot_s knots.
 case("tiny_disturbance_knot.toml", append("[disturbances]\nknot_s = 1e-9\n"),
      "1e-9 is outside the range [0.001, 10] s", at="knot_s = 1e-9", field="disturbances.knot_s")
