@@ -12,6 +12,7 @@ pub mod check;
 pub mod cli;
 pub mod control;
 pub mod fire;
+pub mod interrupt;
 pub mod mission;
 pub mod modelsim;
 pub mod plan;

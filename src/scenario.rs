@@ -403,6 +403,15 @@ impl Scenario {
         if let Err(e) = crate::fire::rating_source(scenario.fire.class, *rating.get_ref()) {
             return Err(Self::error_at(file, text, rating.span(), e.to_string()));
         }
+        // One source for each setting: the mission sets these on the Rapier plant itself,
+        // so a value in `[plant]` would be silently overwritten.
+        for (key, source) in MISSION_SETS_IN_PLANT {
+            let dotted = format!("plant.{key}");
+            let message = format!("the mission sets this from {source}; remove it from [plant]");
+            if let Some(e) = Self::error_at_key(file, text, &dotted, message) {
+                return Err(e);
+            }
+        }
         Ok(scenario)
     }
 
@@ -445,6 +454,49 @@ impl Scenario {
         message: impl Into<String>,
     ) -> ScenarioError {
         invalid(file, text, Some(span), message.into())
+    }
+}
+
+/// `[plant]` keys that the mission sets itself, and where each comes from.
+pub const MISSION_SETS_IN_PLANT: [(&str, &str); 4] = [
+    ("control_period_s", "`time.control_period_s`"),
+    ("seed", "the scenario's `seed`"),
+    ("payload_kg", "`robot.payload_kg`"),
+    ("obstacles", "the test fire's solid parts (`[fire]`)"),
+];
+
+/// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte
+/// range, if the text sets it (as a table's key, a dotted key or in an inline table).
+pub fn key_span(text: &str, key: &str) -> Option<Range<usize>> {
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut table = doc.as_item().as_table_like()?;
+    let mut parts = key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        if parts.peek().is_none() {
+            return table.key(part)?.span();
+        }
+        table = table.get(part)?.as_table_like()?;
+    }
+    None
+}
+
+impl Scenario {
+    /// An error about the dotted `key`, at the line and column where `text` sets it; `None`
+    /// when the text does not set it (a default value).
+    pub fn error_at_key(
+        file: &Path,
+        text: &str,
+        key: &str,
+        message: impl Into<String>,
+    ) -> Option<ScenarioError> {
+        let span = key_span(text, key)?;
+        let (position, _) = locate(text, span.start);
+        Some(ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            at: At(Some(position)),
+            key: KeyPrefix(Some(key.to_string())),
+            message: message.into(),
+        })
     }
 }
 

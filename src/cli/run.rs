@@ -137,8 +137,16 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
-    for recorder in std::mem::take(&mut progress.recorders) {
-        recorder.finish()?;
+    let mut recorders = std::mem::take(&mut progress.recorders).into_iter();
+    while let Some(recorder) = recorders.next() {
+        match recorder.finish() {
+            Ok(None) => {}
+            Ok(Some(warning)) => eprintln!("firetwin: warning: {warning}"),
+            Err(e) => {
+                recorders.for_each(Recorder::abort);
+                return Err(e.into());
+            }
+        }
     }
     let report = Report::new(&mission, &outcome, plant_name, wall_s);
     let json = serde_json::to_string_pretty(&report).expect("the report serializes");
@@ -146,9 +154,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         write_atomically(file, &json)?;
     }
     if args.json {
-        println!("{json}");
+        super::emit(&format!("{json}\n"))?;
     } else {
-        print!("{}", report.summary());
+        super::emit(&report.summary())?;
     }
     Ok(ExitCode::from(report.exit_code()))
 }
@@ -156,13 +164,17 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
 /// Writes next to the target and renames, so that a failure leaves no half-written file.
 pub fn write_atomically(file: &Path, text: &str) -> Result<(), CliError> {
     let tmp = file.with_extension("partial");
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, file))
-        .map_err(|source| {
-            let _ = std::fs::remove_file(&tmp);
-            CliError::Write {
-                file: file.to_path_buf(),
-                source,
-            }
-        })
+    // With the signal lock held: a SIGINT or SIGTERM meanwhile waits, and the file is then
+    // complete under its final name, never half-written under either name.
+    crate::interrupt::locked(|_| {
+        std::fs::write(&tmp, text)
+            .and_then(|()| std::fs::rename(&tmp, file))
+            .map_err(|source| {
+                let _ = std::fs::remove_file(&tmp);
+                CliError::Write {
+                    file: file.to_path_buf(),
+                    source,
+                }
+            })
+    })
 }

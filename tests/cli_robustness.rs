@@ -1,0 +1,345 @@
+//! The command line outside the happy path (issue 21): `--connect` with no viewer, a closed
+//! stdout, SIGINT and SIGTERM in the middle of `run` and `sweep`.
+
+mod common;
+
+use std::io::Read as _;
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use common::repo_path;
+
+fn firetwin_cmd() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_firetwin"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd
+}
+
+/// Waits for `child` at most `limit`; kills it and panics if it is still running.
+fn wait_within(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut text = String::new();
+    if let Some(mut err) = child.stderr.take() {
+        err.read_to_string(&mut text).unwrap();
+    }
+    text
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// A loopback port nothing listens on (bound, then closed).
+fn closed_port() -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    drop(listener);
+    port
+}
+
+#[test]
+fn connect_to_a_closed_port_fails_fast_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report.json");
+    let rrd = dir.path().join("run.rrd");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", closed_port());
+    let started = Instant::now();
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--connect", &url, "--report"])
+        .arg(&report)
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_within(&mut child, Duration::from_secs(10), "run --connect");
+    let elapsed = started.elapsed();
+    let stderr = stderr_of(&mut child);
+    let mut stdout = String::new();
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    eprintln!("failed in {:.3} s: {stderr}", elapsed.as_secs_f64());
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].contains(&url), "{stderr}");
+    assert!(lines[0].contains("start `rerun` first"), "{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{:?}",
+        files_in(dir.path())
+    );
+}
+
+#[test]
+fn a_listener_that_never_reads_costs_a_bounded_wait_and_a_warning() {
+    // Accepts connections and never answers: the Rerun client would queue and then block
+    // every log call without end.
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        let mut held = Vec::new();
+        for stream in listener.incoming() {
+            held.push(stream);
+        }
+    });
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let started = Instant::now();
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--plant", "model", "--connect", &url])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_within(&mut child, Duration::from_secs(40), "run --connect");
+    let stderr = stderr_of(&mut child);
+    eprintln!(
+        "ended in {:.1} s: {stderr}",
+        started.elapsed().as_secs_f64()
+    );
+    // The run's verdict stands (the 20A case passes on the model plant).
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains(&url),
+        "{stderr}"
+    );
+}
+
+/// Runs firetwin with a stdout whose reader is already gone: every write fails with EPIPE.
+fn with_closed_stdout(args: &[&str]) -> (ExitStatus, String) {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let mut child = firetwin_cmd()
+        .args(args)
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = stderr_of(&mut child);
+    let status = wait_within(&mut child, Duration::from_secs(120), &args.join(" "));
+    (status, stderr)
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("shard.json");
+    let made = firetwin_cmd()
+        .args([
+            "sweep",
+            "scenarios/class_20a.toml",
+            "--plant",
+            "model",
+            "--quiet",
+            "--set",
+            "chassis.speed_mps=0.88:0.88:1",
+            "--shard",
+            "1/1",
+            "--out",
+        ])
+        .arg(&shard)
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{made:?}");
+    let shard = shard.to_str().unwrap();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["dynamics", "--q", "0,0.5,0.2,0", "--json"],
+        vec!["dynamics", "--q", "0,0.5,0.2,0"],
+        vec!["inspect"],
+        vec!["inspect", "--json"],
+        vec!["run", "--plant", "model", "--quiet"],
+        vec!["run", "--plant", "model", "--quiet", "--json"],
+        vec![
+            "sweep",
+            "scenarios/class_20a.toml",
+            "--plant",
+            "model",
+            "--quiet",
+            "--set",
+            "chassis.speed_mps=0.88:0.88:1",
+        ],
+        vec!["sweep-merge", shard],
+    ];
+    for args in &cases {
+        let (status, stderr) = with_closed_stdout(args);
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("failed printing"),
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            stderr.is_empty(),
+            "{args:?}: nothing on stderr, got {stderr}"
+        );
+        assert_eq!(status.code(), Some(0), "{args:?}: {stderr}");
+    }
+}
+
+fn signal(child: &Child, name: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{name}");
+}
+
+/// Polls until `ready` holds; panics if the child ends first or it takes a minute.
+fn wait_for(child: &mut Child, what: &str, ready: impl Fn() -> bool) {
+    let started = Instant::now();
+    while !ready() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("ended ({status}) before {what}: {}", stderr_of(child));
+        }
+        assert!(started.elapsed() < Duration::from_secs(60), "no {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn stop_a_run(sig: &str, code: i32) {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let report = dir.path().join("report.json");
+    let partial = dir.path().join("run.rrd.partial");
+    // The Rapier plant: about 1.6 s of simulation, long enough to be stopped in the middle.
+    let mut child = firetwin_cmd()
+        .args(["run", "--quiet", "--plant", "physics", "--rrd"])
+        .arg(&rrd)
+        .arg("--report")
+        .arg(&report)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, "the recording", || partial.exists());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended too soon"
+    );
+    signal(&child, sig);
+    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped run");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted by SIG{sig}")),
+        "{stderr}"
+    );
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "left behind: {:?}",
+        files_in(dir.path())
+    );
+}
+
+#[test]
+fn sigterm_stops_a_run_and_removes_the_recording() {
+    stop_a_run("TERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_run_and_removes_the_recording() {
+    stop_a_run("INT", 130);
+}
+
+fn sweep_dirs(tmp: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(tmp)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("firetwin-sweep-")
+        })
+        .collect()
+}
+
+fn stop_a_sweep(sig: &str, code: i32) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    // 40 model-only variants one at a time: several seconds.
+    let mut child = firetwin_cmd()
+        .env("TMPDIR", tmp.path())
+        .args([
+            "sweep",
+            repo_path("scenarios/class_20a.toml").to_str().unwrap(),
+            "--plant",
+            "model",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--set",
+            "chassis.speed_mps=0.80:0.90:40",
+            "--out",
+        ])
+        .arg(out.path().join("rows.json"))
+        .arg("--out")
+        .arg(out.path().join("rows.csv"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, "the sweep's temporary directory", || {
+        !sweep_dirs(tmp.path()).is_empty()
+    });
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the sweep ended too soon"
+    );
+    signal(&child, sig);
+    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped sweep");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted by SIG{sig}")),
+        "{stderr}"
+    );
+    assert!(
+        sweep_dirs(tmp.path()).is_empty(),
+        "left behind: {:?}",
+        sweep_dirs(tmp.path())
+    );
+    assert!(
+        files_in(out.path()).is_empty(),
+        "left behind: {:?}",
+        files_in(out.path())
+    );
+}
+
+#[test]
+fn sigterm_stops_a_sweep_and_removes_its_files() {
+    stop_a_sweep("TERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_sweep_and_removes_its_files() {
+    stop_a_sweep("INT", 130);
+}
