@@ -47,16 +47,7 @@ fn default_dir() -> PathBuf {
 }
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let jobs = match args.jobs {
-        Some(0) => {
-            return Err(CliError::BadArgument {
-                flag: "--jobs",
-                problem: "must be at least 1".into(),
-            })
-        }
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let jobs = super::jobs(args.jobs)?;
     let paths = if args.paths.is_empty() {
         vec![default_dir()]
     } else {

@@ -99,6 +99,18 @@ pub fn load_robot(given: Option<&Path>) -> Result<RobotModel, CliError> {
     Ok(RobotModel::load(urdf_path(given))?)
 }
 
+/// `--jobs N`: at least 1; without it, one per core.
+pub fn jobs(given: Option<usize>) -> Result<usize, CliError> {
+    match given {
+        Some(0) => Err(CliError::BadArgument {
+            flag: "--jobs",
+            problem: "must be at least 1".into(),
+        }),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
 /// Parses `a,b,c,d` into exactly `N` finite numbers.
 pub fn parse_numbers<const N: usize>(flag: &'static str, text: &str) -> Result<[f64; N], CliError> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();

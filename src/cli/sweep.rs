@@ -96,16 +96,7 @@ fn write(result: &SweepFile, outs: &[(PathBuf, Format)]) -> Result<(), CliError>
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let outs = formats(&args.out)?;
-    let jobs = match args.jobs {
-        Some(0) => {
-            return Err(CliError::BadArgument {
-                flag: "--jobs",
-                problem: "must be at least 1".into(),
-            })
-        }
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let jobs = super::jobs(args.jobs)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let sweep = Sweep::new(&args.scenario, &args.set, args.plant)?;
     let variants = match shard {
