@@ -47,6 +47,20 @@ pub fn locked<T>(f: impl FnOnce(&mut Cleanup) -> T) -> T {
     f(&mut Cleanup(&mut paths))
 }
 
+/// Writes `text` next to `file` and renames it into place, with the cleanup lock held: a
+/// failure leaves no half-written file, and a SIGINT or SIGTERM meanwhile waits, so the file
+/// is then complete under its final name, never half-written under either name.
+pub fn write_atomically(file: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = file.with_extension("partial");
+    locked(|_| {
+        std::fs::write(&tmp, text)
+            .and_then(|()| std::fs::rename(&tmp, file))
+            .inspect_err(|_| {
+                let _ = std::fs::remove_file(&tmp);
+            })
+    })
+}
+
 /// Renames `from` to `to` and forgets `from`, as one step as far as a signal is concerned.
 pub fn rename(from: &Path, to: &Path) -> std::io::Result<()> {
     locked(|cleanup| {

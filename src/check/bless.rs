@@ -110,16 +110,11 @@ pub fn bless(run: &CheckRun) -> Result<Vec<String>, CheckError> {
     Ok(changes)
 }
 
-/// Writes next to the target and renames, so that a failure leaves the old file whole.
+/// Writes next to the target and renames, so that a failure leaves the old file whole (see
+/// [`crate::interrupt::write_atomically`]).
 pub fn write_atomically(file: &Path, text: &str) -> Result<(), CheckError> {
-    let tmp = file.with_extension("partial");
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, file))
-        .map_err(|source| {
-            let _ = std::fs::remove_file(&tmp);
-            CheckError::Write {
-                file: file.to_path_buf(),
-                source,
-            }
-        })
+    crate::interrupt::write_atomically(file, text).map_err(|source| CheckError::Write {
+        file: file.to_path_buf(),
+        source,
+    })
 }

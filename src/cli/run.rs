@@ -161,20 +161,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::from(report.exit_code()))
 }
 
-/// Writes next to the target and renames, so that a failure leaves no half-written file.
+/// Writes next to the target and renames (see [`crate::interrupt::write_atomically`]).
 pub fn write_atomically(file: &Path, text: &str) -> Result<(), CliError> {
-    let tmp = file.with_extension("partial");
-    // With the signal lock held: a SIGINT or SIGTERM meanwhile waits, and the file is then
-    // complete under its final name, never half-written under either name.
-    crate::interrupt::locked(|_| {
-        std::fs::write(&tmp, text)
-            .and_then(|()| std::fs::rename(&tmp, file))
-            .map_err(|source| {
-                let _ = std::fs::remove_file(&tmp);
-                CliError::Write {
-                    file: file.to_path_buf(),
-                    source,
-                }
-            })
+    crate::interrupt::write_atomically(file, text).map_err(|source| CliError::Write {
+        file: file.to_path_buf(),
+        source,
     })
 }
