@@ -599,25 +599,19 @@ impl SideslipFeedForward {
         step_s: f64,
         reference: &dyn Fn(f64) -> ChassisReference,
     ) -> Self {
-        const H: f64 = 1e-4;
         let n = (horizon_s / step_s).ceil().max(1.0) as usize;
-        let end = reference(t + n as f64 * step_s);
-        let mut w_b = end.w;
-        let mut now = reference(t);
+        let now = reference(t);
+        let mut w_b = reference(t + n as f64 * step_s).w;
         for k in (0..n).rev() {
             let r = if k == 0 {
                 now
             } else {
                 reference(t + k as f64 * step_s)
             };
-            let beta_w = (slip.sideslip(r.v, w_b + H) - slip.sideslip(r.v, w_b - H)) / (2.0 * H);
-            let beta_v = (slip.sideslip(r.v + H, w_b) - slip.sideslip(r.v - H, w_b)) / (2.0 * H);
+            let (beta_v, beta_w) = slip.sideslip_partials(r.v, w_b);
             let c = (-beta_w).max(0.0);
             let target = r.w - beta_v * r.v_dot;
             w_b = (c * w_b + step_s * target) / (c + step_s);
-            if k == 0 {
-                now = r;
-            }
         }
         Self {
             angle: slip.sideslip(now.v, w_b),

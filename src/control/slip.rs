@@ -152,10 +152,17 @@ impl SlipModel {
     /// The rate of the predicted sideslip along a motion with accelerations `v_dot`, `w_dot`
     /// (rad/s), by central differences of the model (it is piecewise smooth).
     pub fn sideslip_rate(&self, v: f64, w: f64, v_dot: f64, w_dot: f64) -> f64 {
-        const H: f64 = 1e-4;
-        let dv = (self.sideslip(v + H, w) - self.sideslip(v - H, w)) / (2.0 * H);
-        let dw = (self.sideslip(v, w + H) - self.sideslip(v, w - H)) / (2.0 * H);
+        let (dv, dw) = self.sideslip_partials(v, w);
         dv * v_dot + dw * w_dot
+    }
+
+    /// ∂β/∂v and ∂β/∂w (rad per m/s, rad per rad/s), by central differences.
+    pub fn sideslip_partials(&self, v: f64, w: f64) -> (f64, f64) {
+        const H: f64 = 1e-4;
+        (
+            (self.sideslip(v + H, w) - self.sideslip(v - H, w)) / (2.0 * H),
+            (self.sideslip(v, w + H) - self.sideslip(v, w - H)) / (2.0 * H),
+        )
     }
 
     /// The belt speeds that give forward speed `v` and yaw rate `w` (the inverse kinematics).
