@@ -222,6 +222,28 @@ fn wait_for(child: &mut Child, what: &str, ready: impl Fn() -> bool) {
     }
 }
 
+/// Lets `child` run on for `after`, checks it is still running, sends SIG`sig` and expects
+/// it to end within 10 s with `code` and a line saying it was interrupted.
+fn interrupt_mid_run(child: &mut Child, after: Duration, sig: &str, code: i32, what: &str) {
+    std::thread::sleep(after);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the {what} ended too soon"
+    );
+    signal(child, sig);
+    let status = wait_within(
+        child,
+        Duration::from_secs(10),
+        &format!("the stopped {what}"),
+    );
+    let stderr = stderr_of(child);
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted by SIG{sig}")),
+        "{stderr}"
+    );
+}
+
 fn stop_a_run(sig: &str, code: i32) {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
@@ -238,19 +260,7 @@ fn stop_a_run(sig: &str, code: i32) {
         .spawn()
         .unwrap();
     wait_for(&mut child, "the recording", || partial.exists());
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the run ended too soon"
-    );
-    signal(&child, sig);
-    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped run");
-    let stderr = stderr_of(&mut child);
-    assert_eq!(status.code(), Some(code), "{stderr}");
-    assert!(
-        stderr.contains(&format!("interrupted by SIG{sig}")),
-        "{stderr}"
-    );
+    interrupt_mid_run(&mut child, Duration::from_millis(300), sig, code, "run");
     assert!(
         files_in(dir.path()).is_empty(),
         "left behind: {:?}",
@@ -309,19 +319,7 @@ fn stop_a_sweep(sig: &str, code: i32) {
     wait_for(&mut child, "the sweep's temporary directory", || {
         !sweep_dirs(tmp.path()).is_empty()
     });
-    std::thread::sleep(Duration::from_millis(500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the sweep ended too soon"
-    );
-    signal(&child, sig);
-    let status = wait_within(&mut child, Duration::from_secs(10), "the stopped sweep");
-    let stderr = stderr_of(&mut child);
-    assert_eq!(status.code(), Some(code), "{stderr}");
-    assert!(
-        stderr.contains(&format!("interrupted by SIG{sig}")),
-        "{stderr}"
-    );
+    interrupt_mid_run(&mut child, Duration::from_millis(500), sig, code, "sweep");
     assert!(
         sweep_dirs(tmp.path()).is_empty(),
         "left behind: {:?}",
