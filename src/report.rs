@@ -13,6 +13,7 @@ pub struct Report {
     pub plant: String,
     pub verdict: Verdict,
     pub reason: String,
+    pub plan: PlanSpeeds,
     pub timing_s: Timing,
     pub chassis_tracking: ChassisTracking,
     pub arm_tracking: ArmTracking,
@@ -32,6 +33,30 @@ pub enum Verdict {
     Fail,
 }
 
+/// The speeds Stage I was planned at, and why they are below the scenario's.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanSpeeds {
+    /// The fraction of the scenario's speeds (1: as asked).
+    pub time_scale: f64,
+    pub chassis_speed_mps: f64,
+    pub nozzle_speed_mps: f64,
+    /// The limit a faster plan would break (absent: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slowed_by: Option<String>,
+}
+
+/// One edge K(i) → K(i+1) of Stage I (mission times, s).
+#[derive(Debug, Clone, Serialize)]
+pub struct Edge {
+    /// K(i) → K(i+1), measured on the chassis' motion.
+    pub duration: f64,
+    /// When the arm's plan is back in its carry pose after side i's pass.
+    pub arm_done: f64,
+    /// When the chassis' reference reaches K(i+1), and when the chassis itself did.
+    pub planned_k: f64,
+    pub chassis_at_k: f64,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Timing {
     /// K1 → K5 (measured on the chassis' actual motion).
@@ -41,8 +66,8 @@ pub struct Timing {
     /// K1 → End.
     pub total: f64,
     pub discharge: f64,
-    /// Each edge K(i) → K(i+1), measured.
-    pub edges: [f64; 4],
+    /// Each edge K(i) → K(i+1): how long it took, and the arm and the chassis at its end.
+    pub edges: [Edge; 4],
     pub mean_edge: f64,
     /// Home → End.
     pub run: f64,
@@ -167,12 +192,23 @@ impl Report {
             plant: plant.to_string(),
             verdict,
             reason,
+            plan: PlanSpeeds {
+                time_scale: mission.stage1.time_scale,
+                chassis_speed_mps: mission.stage1.speed_mps,
+                nozzle_speed_mps: mission.stage1.nozzle_speed_mps,
+                slowed_by: mission.stage1.slowed_by.clone(),
+            },
             timing_s: Timing {
                 stage1,
                 stage2,
                 total: stage1 + stage2,
                 discharge: s.extinguisher.discharge_time_s.0,
-                edges: metrics.timing_s.edge_s,
+                edges: std::array::from_fn(|i| Edge {
+                    duration: metrics.timing_s.edge_s[i],
+                    arm_done: mission.stage1.timing[i].t_return_end,
+                    planned_k: mission.stage1.k[i + 1].t,
+                    chassis_at_k: metrics.timing_s.k_reached_s[i + 1],
+                }),
                 mean_edge: metrics.timing_s.mean_edge_s,
                 run: o.t_end,
                 valve_open: o.valve_open_s,
@@ -275,6 +311,17 @@ impl Report {
             "verdict: {verdict}: {} (rests on the fire and agent calibrations, docs/assumptions.md)",
             self.reason
         );
+        let plan = &self.plan;
+        if plan.time_scale < 1.0 || plan.slowed_by.is_some() {
+            let _ = writeln!(
+                out,
+                "plan: slowed to {:.3} of the scenario's speeds (chassis {:.3} m/s, nozzle {:.3} m/s): faster, {}",
+                plan.time_scale,
+                plan.chassis_speed_mps,
+                plan.nozzle_speed_mps,
+                plan.slowed_by.as_deref().unwrap_or("a limit would break")
+            );
+        }
         // What each comparison with the paper is (see README, Status): the timing follows
         // from the standoff chosen from the paper's timing; the tracking is predicted on the
         // Rapier plant, and no check of the controllers on the model-only one (they track their

@@ -91,6 +91,10 @@ pub struct StepView<'a> {
     pub agent_remaining_kg: f64,
 }
 
+/// How far at a time the chassis' stop after K5 is moved on along side 1 looking for a place
+/// the top spray can reach the fire's middle from (m).
+const TOP_SPRAY_RUN_ON_STEP_M: f64 = 0.1;
+
 /// A scenario made ready to run: the robot, the fire, Stage I's plan and the top spray.
 pub struct Mission {
     pub scenario: Scenario,
@@ -413,30 +417,43 @@ impl Mission {
                 source,
             }
         })?;
-        // The top spray at K5 aims at the middle of the fire's top from where Stage I stops.
-        let end = stage1.chassis_reference(stage1.duration());
+        // The top spray aims at the middle of the fire's top from where Stage I stops, a
+        // ramp's length after K5. On a long crib that may be too far from the middle for the
+        // arm: the chassis then runs on along side 1 (towards the middle) until it can.
         let centre_top = Point3::new(0.0, 0.0, fire.top_z());
         let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
-        let top = aim_at(
-            &model,
-            &ChassisMotion::from(&end),
-            &centre_top,
-            sp.aim_distance_m,
-            max_miss,
-        )
-        .ok_or_else(|| {
-            invalid(
+        let aim_from = |plan: &Stage1Plan| {
+            let end = plan.chassis_reference(plan.duration());
+            aim_at(
+                &model,
+                &ChassisMotion::from(&end),
+                &centre_top,
+                sp.aim_distance_m,
+                max_miss,
+            )
+            .map(|aim| (end, aim))
+        };
+        let side1 = &stage1.chassis.path.sides[0];
+        let run_on_max = side1.s_end - side1.s_start;
+        let steps = (run_on_max / TOP_SPRAY_RUN_ON_STEP_M).ceil() as usize;
+        let found = (0..=steps).find_map(|k| {
+            let plan = stage1.running_on(k as f64 * TOP_SPRAY_RUN_ON_STEP_M);
+            aim_from(&plan).map(|found| (plan, found))
+        });
+        let Some((stage1, (end, top))) = found else {
+            let end = stage1.chassis_reference(stage1.duration());
+            return Err(invalid(
                 file,
                 format!(
-                    "the top spray at K5 cannot reach the top of the {} fire from ({:.2}, {:.2}) m: \
-                     the nozzle cannot be aimed within {:.2} m of its centre",
+                    "the top spray at K5 cannot reach the top of the {} fire from ({:.2}, {:.2}) m, \
+                     nor from further along side 1: the nozzle cannot be aimed within {:.2} m of its centre",
                     fire.label(),
                     end.x,
                     end.y,
                     max_miss
                 ),
-            )
-        })?;
+            ));
+        };
         let top_spray = AimedSpray::new(
             Stage::TopSpray,
             end,

@@ -131,6 +131,8 @@ impl TorqueUse {
 pub struct Timing {
     /// Measured on the chassis' actual motion.
     pub edge_s: [f64; 4],
+    /// When the chassis actually reached K1…K5.
+    pub k_reached_s: [f64; 5],
     pub mean_edge_s: f64,
     pub stage1_s: f64,
     /// From the plan (the reference's K times).
@@ -335,6 +337,7 @@ impl ControlMetrics {
         let edge_s: [f64; 4] = std::array::from_fn(|i| k_cross[i + 1] - k_cross[i]);
         let timing_s = Timing {
             edge_s,
+            k_reached_s: std::array::from_fn(|i| k_cross[i]),
             mean_edge_s: 0.25 * (k_cross[4] - k_cross[0]),
             stage1_s: k_cross[4] - k_cross[0],
             planned_edge_s: std::array::from_fn(|i| plan.edge_s(i + 1)),

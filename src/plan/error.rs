@@ -62,6 +62,9 @@ pub enum PlanError {
         value: f64,
         limit: f64,
     },
+    /// Even the slowest plan breaks a rate or torque limit.
+    #[error("even at {scale} of the scenario's speeds: {source}")]
+    NoSlowerPlan { scale: f64, source: Box<PlanError> },
     /// Trajectory I on one side does not finish before the chassis reaches the next K point.
     #[error(
         "trajectory I on side {side} ends at t = {ends_s:.3} s, after the chassis reaches \
@@ -73,4 +76,14 @@ pub enum PlanError {
         ends_s: f64,
         next_k_s: f64,
     },
+}
+
+impl PlanError {
+    /// A joint's rated speed or torque: a slower plan may keep it.
+    pub fn is_rate_limit(&self) -> bool {
+        matches!(
+            self,
+            PlanError::JointSpeed { .. } | PlanError::JointTorque { .. }
+        )
+    }
 }

@@ -16,12 +16,20 @@
 //! rest after K5.
 //!
 //! On side i the arm leaves its carry pose at K(i), blends in joint space to the start of the
-//! pass (`approach_s`), runs the pass in the world at the nozzle speed, and blends back to the
-//! carry pose (`return_s`); it must be back before K(i+1). The pass is centred in time on the
-//! chassis passing the middle of side i's straight (abeam the middle of the face), which keeps
-//! the nozzle's reach from the turret symmetric; so K(i) = the chassis position
-//! `approach_s + pass/2` before that instant. Edge i is K(i) → K(i+1); Stage I is K1 → K5,
+//! pass, runs the pass in the world at the nozzle speed, and blends back to the carry pose,
+//! arriving exactly as the chassis reaches K(i+1): the arm and the chassis are in sync on
+//! every edge. The pass is centred in time on the chassis passing the middle of side i's
+//! straight (abeam the middle of the face), which keeps the nozzle's reach from the turret
+//! symmetric. The blends last at least `approach_s` and `return_s`; the time left between two
+//! passes is shared between them. The lap runs at the scenario's chassis speed, or slower
+//! where a small fire's short side leaves too little time for the shortest blends and the
+//! half passes either side of its corner. Edge i is K(i) → K(i+1); Stage I is K1 → K5,
 //! exactly one lap at cruise speed.
+//!
+//! A plan that would ask a joint for more than its rated speed or torque is slowed as a
+//! whole (chassis and nozzle speeds × s, blend durations ÷ s) to the fastest s ≥
+//! [`MIN_TIME_SCALE`] that keeps every limit; only a plan that breaks one even then, or one
+//! the arm cannot reach at all, is refused.
 //!
 //! # Seams
 //!
@@ -65,6 +73,21 @@ pub struct Stage1Config {
     /// Point mass at the nozzle for the torque check (kg).
     pub payload_kg: f64,
 }
+
+/// The slowest a plan may be made, as a fraction of the scenario's speeds, before a rate or
+/// torque limit is reported as one no plan can keep.
+pub const MIN_TIME_SCALE: f64 = 0.25;
+/// The share of the spare time between two passes given to the next approach (the rest
+/// lengthens the return before it). Half and half: both blends as gentle as the spare time
+/// allows. A design choice, not a derived value: on the 20A Rapier run the share moves max e3
+/// from 0.79° (all to the approach, but one cell then survives Stage I) through 0.98° (half)
+/// to 1.18° (all to the return).
+const SPARE_TO_APPROACH: f64 = 0.5;
+/// What the nozzle keeps in hand of its reach along a pass line, for the chassis' errors that
+/// the compensation takes up (m).
+const PASS_LEAD_MARGIN_M: f64 = 0.15;
+/// Bisection steps for the fastest plan that keeps the limits (2⁻¹² of the range).
+const TIME_SCALE_BISECTIONS: usize = 12;
 
 /// Sampling step of the pre-run check of the arm reference.
 pub const CHECK_STEP_S: f64 = 0.005;
@@ -170,7 +193,17 @@ pub struct PlanCheck {
 /// Stage I: trajectory II with trajectory I on each side. Immutable; query it by time.
 #[derive(Debug, Clone)]
 pub struct Stage1Plan {
+    /// The scenario's settings (the plan may run slower: see `time_scale`).
     pub config: Stage1Config,
+    /// The fraction of the scenario's speeds the plan runs at (1: as asked).
+    pub time_scale: f64,
+    /// The lap's cruise speed (m/s): the scenario's × `time_scale`, or less where the arm's
+    /// moves on a short side need more time.
+    pub speed_mps: f64,
+    /// The nozzle's speed along the passes (m/s).
+    pub nozzle_speed_mps: f64,
+    /// Why the plan is slower than the scenario asks: the limit a faster plan would break.
+    pub slowed_by: Option<String>,
     pub chassis: ChassisTrajectory,
     pub passes: [NozzlePass; 4],
     pub timing: [SideTiming; 4],
@@ -181,6 +214,24 @@ pub struct Stage1Plan {
     pub check: PlanCheck,
     approach: [Quintic; 4],
     retreat: [Quintic; 4],
+}
+
+/// How far ahead of and behind the chassis the nozzle can run along a side's pass line, at
+/// the pass's height and pitch, with the chassis on its path (m, in 5 cm steps).
+fn pass_lead_reach(model: &RobotModel, path: &super::path::ChassisPath, pass: &PassConfig) -> f64 {
+    const STEP_M: f64 = 0.05;
+    let base = Vector3::from(model.chassis.arm_base);
+    let lateral = path.line_offset + pass.inset_m;
+    let pitch = pass.pitch() - model.spray_tilt();
+    let reaches = |x: f64| {
+        let p = Vector3::new(pass.lead_m + x, lateral, pass.height_m) - base;
+        model.ik(&p, pitch).is_ok()
+    };
+    let mut lead = 0.0;
+    while lead < 20.0 && reaches(lead + STEP_M) && reaches(-(lead + STEP_M)) {
+        lead += STEP_M;
+    }
+    lead
 }
 
 impl Stage1Plan {
@@ -200,23 +251,144 @@ impl Stage1Plan {
             });
         }
         let path = config.chassis.build_path(footprint, &model.chassis)?;
-        let v = config.chassis.speed_mps;
-        let pass_cfg = &config.pass;
-        let pass_paths = [1, 2, 3, 4]
-            .map(|side| PassPath::for_side(footprint, side, pass_cfg))
+        let pass_paths: [PassPath; 4] = [1, 2, 3, 4]
+            .map(|side| PassPath::for_side(footprint, side, &config.pass))
             .into_iter()
-            .collect::<Result<Vec<_>, _>>()?;
-        let pass_s = |i: usize| pass_paths[i].length() / pass_cfg.speed_mps;
-        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid() - pass_cfg.lead_m);
-        let s_k_side: [f64; 4] =
-            std::array::from_fn(|i| s_mid[i] - v * (0.5 * pass_s(i) + pass_cfg.approach_s));
+            .collect::<Result<Vec<_>, _>>()?
+            .try_into()
+            .expect("four sides");
+        let at = |scale: f64| Self::timed(model, config, &path, &pass_paths, scale);
+        match at(1.0) {
+            Err(e) if e.is_rate_limit() => {}
+            done => return done,
+        }
+        // The plan at the scenario's speeds asks a joint for more than its rating: the whole
+        // of Stage I slowed down by the same factor (time scaling: q̇ scales with it, q̈ with
+        // its square) until it fits. The fastest such plan is found by bisection.
+        let mut slow = at(MIN_TIME_SCALE).map_err(|e| match e {
+            e if e.is_rate_limit() => PlanError::NoSlowerPlan {
+                scale: MIN_TIME_SCALE,
+                source: Box::new(e),
+            },
+            e => e,
+        })?;
+        let (mut lo, mut hi) = (MIN_TIME_SCALE, 1.0);
+        let mut limit = String::new();
+        for _ in 0..TIME_SCALE_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            match at(mid) {
+                Ok(plan) => (slow, lo) = (plan, mid),
+                Err(e) if e.is_rate_limit() => (limit, hi) = (e.to_string(), mid),
+                Err(e) => return Err(e),
+            }
+        }
+        if limit.is_empty() {
+            limit = at(hi).err().map(|e| e.to_string()).unwrap_or_default();
+        }
+        slow.slowed_by = Some(limit);
+        Ok(slow)
+    }
+
+    /// The plan with every speed of the scenario scaled by `scale` ≤ 1 (the chassis' and the
+    /// nozzle's; the blends' durations divided by it), checked.
+    ///
+    /// The lap runs at one speed: the scenario's, or less where a side's approach, pass and
+    /// return would not fit between its K points (a small fire's short sides). Each return
+    /// then ends exactly at the next K: the arm is back in its carry pose as the chassis
+    /// reaches it, on every edge (the paper's future work: "the velocity of the chassis is
+    /// modified so that when the manipulator finishes trajectory I, the chassis is at K2").
+    fn timed(
+        model: &RobotModel,
+        config: &Stage1Config,
+        path: &super::path::ChassisPath,
+        pass_paths: &[PassPath; 4],
+        scale: f64,
+    ) -> Result<Self, PlanError> {
+        let pass_cfg = &PassConfig {
+            speed_mps: config.pass.speed_mps * scale,
+            approach_s: config.pass.approach_s / scale,
+            return_s: config.pass.return_s / scale,
+            ..config.pass
+        };
         let perimeter = path.perimeter;
+        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid() - pass_cfg.lead_m);
+        // From the middle of side i to the middle of side i + 1 the chassis must leave time
+        // for half of each pass, side i's return and side i + 1's approach.
+        let fitting_speed = |nozzle: &[f64; 4]| {
+            (0..4)
+                .map(|i| {
+                    let next_mid = if i == 3 {
+                        s_mid[0] + perimeter
+                    } else {
+                        s_mid[i + 1]
+                    };
+                    let pass = |j: usize| pass_paths[j % 4].length() / nozzle[j % 4];
+                    let arm_s =
+                        pass_cfg.approach_s + pass_cfg.return_s + 0.5 * (pass(i) + pass(i + 1));
+                    (next_mid - s_mid[i]) / arm_s
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        // A pass centred abeam runs ahead of the turret at its start and behind it at its
+        // end by (L/2)(1 − v/v_n): on a long face the nozzle runs no faster than keeps that
+        // within the arm's reach along the pass line.
+        let lead = pass_lead_reach(model, path, pass_cfg) - PASS_LEAD_MARGIN_M;
+        let nozzle_for = |v: f64| -> [f64; 4] {
+            std::array::from_fn(|i| {
+                let length = pass_paths[i].length();
+                let bound = if lead > 0.0 && length > 2.0 * lead {
+                    v / (1.0 - 2.0 * lead / length)
+                } else {
+                    f64::INFINITY
+                };
+                pass_cfg.speed_mps.min(bound)
+            })
+        };
+        // A slower lap slows the long passes, which may slow the lap: iterate to the fixed
+        // point (both only decrease).
+        let mut v = config.chassis.speed_mps * scale;
+        let mut nozzle = nozzle_for(v);
+        for _ in 0..20 {
+            let next = (config.chassis.speed_mps * scale).min(fitting_speed(&nozzle));
+            nozzle = nozzle_for(next);
+            if (next - v).abs() < 1e-12 {
+                break;
+            }
+            v = next;
+        }
+        let v = v.min(fitting_speed(&nozzle));
+        let pass_s = |i: usize| pass_paths[i % 4].length() / nozzle[i % 4];
+        // The time left over between side i − 1's pass and side i's, beyond the shortest
+        // return and approach: shared between the two blends, so that the arm is never idle.
+        let spare = |i: usize| {
+            let (prev, prev_mid) = if i == 0 {
+                (3, s_mid[3] - perimeter)
+            } else {
+                (i - 1, s_mid[i - 1])
+            };
+            (s_mid[i] - prev_mid) / v
+                - 0.5 * (pass_s(prev) + pass_s(i))
+                - pass_cfg.approach_s
+                - pass_cfg.return_s
+        };
+        let approach_s: [f64; 4] =
+            std::array::from_fn(|i| pass_cfg.approach_s + SPARE_TO_APPROACH * spare(i).max(0.0));
+        let s_k_side: [f64; 4] =
+            std::array::from_fn(|i| s_mid[i] - v * (0.5 * pass_s(i) + approach_s[i]));
         let s_k1 = s_k_side[0];
         let from_rest = config.start == ChassisStart::FromRest;
-        let profile = SpeedProfile::new(v, config.chassis.max_accel_mps2, perimeter, from_rest);
+        // After K5 the chassis stops where the top spray follows: a ramp's length after where
+        // K5 would be with side 1's shortest approach (a longer one moves K1 and K5 back).
+        let run_on = v * (approach_s[0] - pass_cfg.approach_s);
+        let profile = SpeedProfile::new(
+            v,
+            config.chassis.max_accel_mps2,
+            perimeter + run_on,
+            from_rest,
+        );
         let chassis = ChassisTrajectory {
             s_start: s_k1 - profile.ramp_up_m(),
-            path,
+            path: path.clone(),
             profile,
         };
         let t_k1 = profile.ramp_up_s;
@@ -239,7 +411,7 @@ impl Stage1Plan {
         let passes: [NozzlePass; 4] = std::array::from_fn(|i| NozzlePass {
             side: i + 1,
             path: pass_paths[i],
-            speed: pass_cfg.speed_mps,
+            speed: nozzle[i],
             pitch: pass_cfg.pitch() - model.spray_tilt(),
             t_start: t_at(s_mid[i]) - 0.5 * pass_s(i),
         });
@@ -248,14 +420,15 @@ impl Stage1Plan {
             t_k: k[i].t,
             t_pass_start: passes[i].t_start,
             t_pass_end: passes[i].t_end(),
-            t_return_end: passes[i].t_end() + pass_cfg.return_s,
+            t_return_end: k[i + 1].t,
         });
         for i in 0..4 {
-            if timing[i].t_return_end > k[i + 1].t + 1e-9 {
+            let shortest_return = timing[i].t_pass_end + pass_cfg.return_s;
+            if shortest_return > k[i + 1].t + 1e-9 {
                 return Err(PlanError::PassOverlap {
                     side: i + 1,
                     next: i + 2,
-                    ends_s: timing[i].t_return_end,
+                    ends_s: shortest_return,
                     next_k_s: k[i + 1].t,
                 });
             }
@@ -298,6 +471,10 @@ impl Stage1Plan {
         }
         let mut plan = Self {
             config: *config,
+            time_scale: scale,
+            speed_mps: v,
+            nozzle_speed_mps: nozzle.iter().copied().fold(0.0, f64::max),
+            slowed_by: None,
             chassis,
             passes,
             timing,
@@ -317,6 +494,14 @@ impl Stage1Plan {
 
     pub fn duration(&self) -> f64 {
         self.chassis.duration()
+    }
+
+    /// The same plan with the chassis running on `extra_m` further at cruise speed after K5
+    /// before it ramps to rest (the arm is in its carry pose there: nothing else changes).
+    pub fn running_on(&self, extra_m: f64) -> Self {
+        let mut plan = self.clone();
+        plan.chassis.profile.cruise_m += extra_m.max(0.0);
+        plan
     }
 
     pub fn chassis_reference(&self, t: f64) -> ChassisReference {
