@@ -84,6 +84,7 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
         "class_20a",
         "class_34b",
         "class_55a",
+        "class_5a",
         "iso11601_89a",
     ] {
         for p in ["model", "physics"] {
@@ -134,7 +135,7 @@ fn a_2_percent_slower_chassis_fails_that_scenarios_timing_figures_and_bless_acce
         }
     }
     let cases = junit_testcases(&junit);
-    assert_eq!(cases.len(), 10);
+    assert_eq!(cases.len(), 12);
     for (class, name, failures) in &cases {
         if class.ends_with("class_20a.toml") {
             assert!(

@@ -318,10 +318,12 @@ fn the_papers_sgn_e1_throws_s1_out_of_its_layer() {
             sign_width_e1_m: 0.0,
             ..Default::default()
         },
+        initial_error: [0.0, 0.01, 0.0],
         ..Default::default()
     };
-    // The passes end flush with the faces here, which puts K1 (the Cruise start) where the
-    // chassis' first sign changes of e1 come after s1 has reached its layer.
+    // Both start 1 cm to the side of the reference (the Cruise start, passes flush with the
+    // faces): σ is then large enough, when e1 first changes sign after s1 has reached its
+    // layer, for the bare sign's jump of 2|σ| to show.
     let mut config = stage(ChassisStart::Cruise);
     config.pass.margin_m = 0.0;
     let run = |cfg: &ModelRunConfig| {
@@ -330,7 +332,10 @@ fn the_papers_sgn_e1_throws_s1_out_of_its_layer() {
             .metrics(&model)
     };
     let bare = run(&paper);
-    let smooth = run(&ModelRunConfig::default());
+    let smooth = run(&ModelRunConfig {
+        initial_error: [-0.01, 0.02, 0.0],
+        ..Default::default()
+    });
     let phi = bare.sliding.chassis_boundary[0];
     println!(
         "max |s1| after reaching: bare sgn(e1) {:.4}, sat(e1/ε) {:.4}, Φ1 = {phi}",

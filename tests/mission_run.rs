@@ -127,11 +127,11 @@ fn too_little_charge_fails_with_agent_exhausted() {
 
 #[test]
 fn a_fire_the_arm_cannot_do_is_refused_before_any_simulation() {
-    // An 89A crib (8.9 m, ISO 11601) at the paper's speeds: the blend into the first pass asks
-    // joint B for more than its rated speed; the pre-run check names the phase and the point.
+    // A 60 m/s nozzle: even the plan slowed to a quarter of the scenario's speeds asks a joint
+    // for more than its rated speed; the pre-run check names the phase and the point.
     let dir = tempfile::tempdir().unwrap();
-    let path = variant(dir.path(), "long.toml", |t| {
-        t.replace("rating = 20", "rating = 89")
+    let path = variant(dir.path(), "fast.toml", |t| {
+        t.replace("nozzle_speed_mps = 1.4", "nozzle_speed_mps = 60.0")
     });
     let report = dir.path().join("r.json");
     let out = firetwin(&[
@@ -148,6 +148,10 @@ fn a_fire_the_arm_cannot_do_is_refused_before_any_simulation() {
         "{stderr}"
     );
     assert!(stderr.contains("nozzle at ("), "names the point: {stderr}");
+    assert!(
+        stderr.contains("even at 0.25 of the scenario's speeds"),
+        "{stderr}"
+    );
     assert!(out.stdout.is_empty());
     assert!(!report.exists());
 }
