@@ -368,3 +368,51 @@ fn a_physics_sweep_runs_the_rapier_mission_with_the_slip_model() {
         "{row} vs e2 {e2}"
     );
 }
+
+#[test]
+fn a_shard_run_with_another_slip_model_does_not_merge() {
+    // The scenario, its URDF and its slip model copied, so that the slip model can change.
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    for sub in ["scenarios", "urdf"] {
+        std::fs::create_dir(p(sub)).unwrap();
+    }
+    for file in [
+        "scenarios/class_20a.toml",
+        "urdf/fire_manipulator.urdf",
+        "urdf/fire_manipulator.slip.toml",
+    ] {
+        std::fs::copy(repo_path(file), p(file)).unwrap();
+    }
+    let scenario = p("scenarios/class_20a.toml");
+    let shard = |i: usize| {
+        let out = p(&format!("s{i}.json"));
+        let shard = format!("{i}/2");
+        ok(&firetwin(&[
+            "sweep",
+            s(&scenario),
+            "--quiet",
+            "--plant",
+            "model",
+            "--set",
+            "chassis.speed_mps=0.8:0.9:2",
+            "--shard",
+            &shard,
+            "--out",
+            s(&out),
+        ]));
+        out
+    };
+    let s1 = shard(1);
+    let slip = p("urdf/fire_manipulator.slip.toml");
+    let mut text = std::fs::read_to_string(&slip).unwrap();
+    text.push_str("# re-identified\n");
+    std::fs::write(&slip, text).unwrap();
+    let s2 = shard(2);
+    let merged = p("merged.csv");
+    let out = firetwin(&["sweep-merge", s(&s1), s(&s2), "--out", s(&merged)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("different sweep"), "{stderr}");
+    assert!(!merged.exists());
+}

@@ -100,12 +100,21 @@ impl Sweep {
             Some(p) => Some(std::fs::canonicalize(&p).map_err(io_err(&p))?),
             None => None,
         };
+        // The slip model is an input of every variant's mission too: a shard run with
+        // another one must not merge.
+        let slip_bytes = match &slip_abs {
+            Some(p) => std::fs::read(p).map_err(io_err(p))?,
+            None => Vec::new(),
+        };
         let template = ScenarioTemplate::parse(&text)
             .map_err(|problem| SweepError::Usage(format!("{}: {problem}", scenario.display())))?;
         let definition = Definition {
             firetwin: env!("CARGO_PKG_VERSION").to_string(),
             scenario: scenario.display().to_string(),
-            inputs_fnv1a: format!("{:016x}", fnv1a(&[text.as_bytes(), urdf_text.as_bytes()])),
+            inputs_fnv1a: format!(
+                "{:016x}",
+                fnv1a(&[text.as_bytes(), urdf_text.as_bytes(), &slip_bytes])
+            ),
             axes: grid.axes.clone(),
             variants: grid.count(),
             plant,

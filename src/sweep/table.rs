@@ -14,7 +14,8 @@ pub struct Definition {
     pub firetwin: String,
     /// The scenario as given on the command line.
     pub scenario: String,
-    /// FNV-1a (64 bit) of the scenario's and the URDF's bytes.
+    /// FNV-1a (64 bit) of the scenario's, the URDF's and the slip model's bytes (the slip
+    /// model's empty when the scenario names none).
     pub inputs_fnv1a: String,
     pub axes: Vec<Axis>,
     /// Variants in the whole sweep (all shards).
