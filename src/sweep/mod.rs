@@ -10,6 +10,7 @@
 pub mod keys;
 pub mod scenario_variant;
 pub mod shard;
+pub mod slurm;
 pub mod table;
 pub mod urdf_variant;
 
