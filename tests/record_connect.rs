@@ -66,7 +66,7 @@ fn connect_streams_the_recording_to_a_running_server() {
              warnings.simplefilter('ignore')\n\
              from rerun.experimental import RrdReader\n\
              ents = {c.entity_path for c in RrdReader(sys.argv[1]).stream()}\n\
-             need = ['/world/robot/chassis', '/world/fire/cells', '/plots/chassis_error/e1_mm', '/camera/thermal']\n\
+             need = ['/world/robot/chassis', '/world/fire/cells', '/plots/chassis_error', '/camera/thermal']\n\
              missing = [e for e in need if e not in ents]\n\
              assert not missing, missing\n\
              print(len(ents))",

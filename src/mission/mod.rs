@@ -82,6 +82,8 @@ impl Observer for Quiet {}
 /// What an observer sees of one control period.
 pub struct StepView<'a> {
     pub t: f64,
+    /// The plant, for what an observer draws of it ([`Plant::bodies`]).
+    pub plant: &'a dyn Plant,
     pub stage: Stage,
     pub sample: &'a Sample,
     pub sensed: &'a Sensed,
@@ -183,6 +185,8 @@ pub const MAX_FIRE_PERIOD_S: f64 = 1.0;
 pub const HOLD_S: (f64, f64) = (0.0, 3600.0);
 /// `record.rate_3d_hz` (Hz).
 pub const RATE_3D_HZ: (f64, f64) = (0.1, 1000.0);
+/// `record.thermal_hz` (Hz; 0: frames at the looks only).
+pub const THERMAL_HZ: (f64, f64) = (0.0, 100.0);
 /// `record.plot_every` (control steps).
 pub const PLOT_EVERY: (u32, u32) = (1, 10_000);
 /// `disturbances.knot_s` (s): the disturbance signal holds `max_sim_s / knot_s` knots.
@@ -322,6 +326,7 @@ impl Mission {
         }
         let rec = &scenario.record;
         in_range(file, "record.rate_3d_hz", rec.rate_3d_hz, RATE_3D_HZ, "Hz")?;
+        in_range(file, "record.thermal_hz", rec.thermal_hz, THERMAL_HZ, "Hz")?;
         if !(PLOT_EVERY.0..=PLOT_EVERY.1).contains(&rec.plot_every) {
             return Err(invalid(
                 file,
@@ -690,6 +695,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             }
             self.observer.step(&StepView {
                 t: sample.t,
+                plant: &*self.plant,
                 stage,
                 sample: &sample,
                 sensed: &sensed,
@@ -807,6 +813,10 @@ impl<'a, P: Plant> Runner<'a, P> {
                 .camera
                 .capture(&m.fire, &self.field, &pose)
                 .expect("camera on a validated fire");
+            // Every frame of the look is shown; the flames with the last, once told apart.
+            if k + 1 < opts.frames.max(1) {
+                self.observer.camera(self.t, &image, &[]);
+            }
             frames.push(image);
         }
         let hot_spots = detect_flames(&frames[0], &m.fire, &opts).len();

@@ -32,7 +32,7 @@ pub mod run;
 pub use disturbance::{DisturbanceSignal, Disturbances};
 pub use error::ModelSimError;
 pub use metrics::{ControlMetrics, PaperFigures, SettleBand, PAPER_20A};
-pub use plant::{Actuation, ModelPlant, Plant, Sensed};
+pub use plant::{Actuation, BodyView, ContactView, ModelPlant, Plant, Sensed};
 pub use run::{
     model_plant, run, run_model_only, stage1_metrics, Controllers, ModelRunConfig, RunLog, Sample,
 };

@@ -56,6 +56,28 @@ pub trait Plant {
     fn step(&mut self, command: &Actuation, dt: f64);
     /// The joint torques actually applied during the last step (after saturation).
     fn applied_tau(&self) -> Vector4<f64>;
+    /// What a recording draws of the plant beyond its sensors: `None` for a plant without
+    /// bodies (the model-only plant).
+    fn bodies(&self) -> Option<BodyView> {
+        None
+    }
+}
+
+/// The simulated bodies as a viewer shows them (world frame, m and N).
+#[derive(Debug, Clone)]
+pub struct BodyView {
+    /// The URDF chassis frame: 6-DoF (it pitches, rolls and rides up and down on its tracks).
+    pub chassis: nalgebra::Isometry3<f64>,
+    /// The world pose of each URDF link the plant simulates, by name.
+    pub links: std::collections::BTreeMap<String, nalgebra::Isometry3<f64>>,
+    /// The track contacts: where the ground touches and the force it exerts there.
+    pub contacts: Vec<ContactView>,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct ContactView {
+    pub point: nalgebra::Point3<f64>,
+    pub force_n: nalgebra::Vector3<f64>,
 }
 
 /// State vector: chassis x, y, φ, v, w, then q (4), then q̇ (4).

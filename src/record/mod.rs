@@ -48,6 +48,10 @@ pub struct RecordRates {
     pub rate_3d_hz: f64,
     /// Plots: every `plot_every` control steps (1 = every step).
     pub plot_every: u32,
+    /// Thermal frames shown between the looks (Hz; 0: only the looks'). They are the
+    /// recording's own, taken at half the camera's resolution (as every frame is shown), with
+    /// their own noise: the mission never sees them.
+    pub thermal_hz: f64,
 }
 
 impl Default for RecordRates {
@@ -55,6 +59,7 @@ impl Default for RecordRates {
         Self {
             rate_3d_hz: 50.0,
             plot_every: 1,
+            thermal_hz: 1.0,
         }
     }
 }
@@ -114,6 +119,41 @@ fn probe_viewer(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordEr
     })
 }
 
+/// Every thermal frame is shown at 1/this of the camera's resolution.
+pub const THERMAL_DOWNSAMPLE: u32 = 2;
+
+/// The recording's own thermal camera, for frames between the mission's looks.
+struct ThermalFeed {
+    camera: crate::fire::ThermalCamera,
+    mount: nalgebra::Isometry3<f64>,
+    detection: crate::fire::HotSpotOptions,
+    next_t: f64,
+}
+
+impl ThermalFeed {
+    fn new(mission: &Mission, rates: &RecordRates) -> Option<Self> {
+        let mount = mission.model.camera_mount?;
+        if rates.thermal_hz <= 0.0 {
+            return None;
+        }
+        let full = &mission.scenario.camera;
+        let config = crate::fire::CameraConfig {
+            width: (full.width / THERMAL_DOWNSAMPLE).max(1),
+            height: (full.height / THERMAL_DOWNSAMPLE).max(1),
+            ..full.clone()
+        };
+        // Its own noise stream, apart from the mission camera's.
+        let camera =
+            crate::fire::ThermalCamera::new(config, mission.scenario.seed ^ 0x7e_c0_4d).ok()?;
+        Some(Self {
+            camera,
+            mount,
+            detection: mission.scenario.stage2.detection,
+            next_t: 0.0,
+        })
+    }
+}
+
 /// Robot frames buffered before a flush (2 s at 50 Hz).
 const ROBOT_FLUSH_FRAMES: usize = 100;
 
@@ -133,6 +173,33 @@ pub struct Recorder {
     error: Option<RecordError>,
     /// What a viewer did not take (`--connect`).
     losses: Option<std::sync::Arc<viewer::Losses>>,
+    /// What the default layout frames.
+    framing: blueprint::Framing,
+    thermal: Option<ThermalFeed>,
+}
+
+/// The 3D eye's target and distance: trajectory II and the fire, from the planned path.
+fn framing(mission: &Mission) -> blueprint::Framing {
+    let path = &mission.stage1.chassis.path;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for i in 0..=64 {
+        let p = path.at(path.perimeter * f64::from(i) / 64.0);
+        lo = [lo[0].min(p.x), lo[1].min(p.y)];
+        hi = [hi[0].max(p.x), hi[1].max(p.y)];
+    }
+    let half = (0.5 * (hi[0] - lo[0]))
+        .hypot(0.5 * (hi[1] - lo[1]))
+        .max(1.0);
+    blueprint::Framing {
+        target: [
+            (0.5 * (lo[0] + hi[0])) as f32,
+            (0.5 * (lo[1] + hi[1])) as f32,
+            0.5,
+        ],
+        radius: (1.25 * half) as f32,
+        ranges: Vec::new(),
+        thermal_k: (mission.fire_model.ambient_k, scene::THERMAL_MAX_K),
+    }
 }
 
 fn partial_path(file: &Path) -> PathBuf {
@@ -172,9 +239,15 @@ impl Recorder {
                 rec
             }
         };
+        let framing = framing(mission);
         // A failure here must not leave the file behind either.
         let fixed = (|| {
-            blueprint::send(&rec).map_err(|e| rerun_err("blueprint", e))?;
+            // A viewer gets the layout first; a file gets it at the end, with the plots'
+            // value ranges known.
+            if matches!(target, Target::Connect(_)) {
+                blueprint::send(&rec, &framing).map_err(|e| rerun_err("blueprint", e))?;
+            }
+            plots::log_styles(&rec).map_err(|e| rerun_err("plots", e))?;
             let robot =
                 robot::RobotLogger::new(&rec, &mission.model).map_err(|e| rerun_err("robot", e))?;
             let scene =
@@ -202,6 +275,8 @@ impl Recorder {
             scene,
             error: None,
             losses,
+            framing,
+            thermal: ThermalFeed::new(mission, &rates),
         })
     }
 
@@ -225,6 +300,11 @@ impl Recorder {
         self.keep(result, "robot");
         let result = self.scene.finish(&self.rec);
         self.keep(result, "paths");
+        if matches!(self.target, Target::File(_)) {
+            self.framing.ranges = self.plots.ranges().to_vec();
+            let result = blueprint::send(&self.rec, &self.framing);
+            self.keep(result, "blueprint");
+        }
         if let Some(e) = self.error.take() {
             self.abort();
             return Err(e);
@@ -281,6 +361,32 @@ impl Recorder {
     }
 }
 
+impl Recorder {
+    /// A frame of the recording's own camera when one is due, with its hot spots.
+    fn thermal_frame(&mut self, step: &StepView) {
+        let Some(feed) = self.thermal.as_mut() else {
+            return;
+        };
+        if step.t + 1e-9 < feed.next_t {
+            return;
+        }
+        feed.next_t = step.t + 1.0 / self.rates.thermal_hz;
+        let c = &step.sensed.chassis;
+        let chassis = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(c.x, c.y, 0.0),
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), c.phi),
+        );
+        let pose = chassis * feed.mount;
+        let Ok(image) = feed.camera.capture(step.fire, step.field, &pose) else {
+            return;
+        };
+        let hot = crate::fire::detect_flames(&image, step.fire, &feed.detection);
+        self.rec.set_duration_secs(TIMELINE, step.t);
+        let result = self.scene.camera(&self.rec, &image, &hot, 1, "H");
+        self.keep(result, "thermal image");
+    }
+}
+
 impl Observer for Recorder {
     fn stage(&mut self, t: f64, stage: Stage, message: &str) {
         self.rec.set_duration_secs(TIMELINE, t);
@@ -307,14 +413,16 @@ impl Observer for Recorder {
         if step.t + 1e-9 >= self.next_3d {
             self.next_3d = step.t + 1.0 / self.rates.rate_3d_hz;
             self.rec.set_duration_secs(TIMELINE, step.t);
-            self.robot.push(step);
+            let bodies = step.plant.bodies();
+            self.robot.push(step, bodies.as_ref());
             if self.robot.len() >= ROBOT_FLUSH_FRAMES {
                 let result = self.robot.flush(&self.rec);
                 self.keep(result, "robot");
             }
-            let result = self.scene.log(&self.rec, step);
+            let result = self.scene.log(&self.rec, step, bodies.as_ref());
             self.keep(result, "scene");
         }
+        self.thermal_frame(step);
     }
 
     fn stops(&mut self, t: f64, stops: &[SprayStop]) {
@@ -325,7 +433,9 @@ impl Observer for Recorder {
 
     fn camera(&mut self, t: f64, image: &ThermalImage, flames: &[Flame]) {
         self.rec.set_duration_secs(TIMELINE, t);
-        let result = self.scene.camera(&self.rec, image, flames);
+        let result = self
+            .scene
+            .camera(&self.rec, image, flames, THERMAL_DOWNSAMPLE, "F");
         self.keep(result, "thermal image");
     }
 }

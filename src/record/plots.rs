@@ -1,4 +1,12 @@
-//! Time series like the paper's Figs. 11, 12, 14 and 15, buffered and sent as columns.
+//! Time series like the paper's Figs. 11, 12 and 15, buffered and sent as columns.
+//!
+//! Each plot is one entity whose rows hold all of its series (one scalar per series), named
+//! and coloured once by a static [`rerun::SeriesLines`]: one row id and one time per step
+//! instead of one per series, which keeps a 1 kHz recording small.
+//!
+//! Colours come from one fixed palette ([`PALETTE`]): the first series of every plot (x, θ1,
+//! τa, e1, left track) in red, the second (y, θ2, …) in green, the third (z, θ3, …) in blue,
+//! the fourth in amber. A reference is its measured series' colour, lighter and thinner.
 
 use rerun::RecordingStream;
 
@@ -7,85 +15,268 @@ use crate::mission::StepView;
 /// Rows buffered before a flush (about 2 s at 1 kHz), so a live viewer keeps up.
 pub const FLUSH_ROWS: usize = 2000;
 
-/// One plotted quantity: entity path and how to read it from a step.
-struct Series {
-    path: &'static str,
-    value: fn(&StepView) -> f64,
+/// x / θ1 / first, y / θ2 / second, z / θ3 / third, fourth: the same in every view.
+pub const PALETTE: [[u8; 3]; 4] = [[228, 26, 28], [77, 175, 74], [55, 126, 224], [255, 160, 0]];
+
+/// A measured series' line width (UI points); references are drawn thinner.
+const MEASURED_WIDTH: f32 = 2.0;
+const REFERENCE_WIDTH: f32 = 1.0;
+
+/// A reference's colour: its measured series' colour mixed halfway with white.
+pub fn lighter([r, g, b]: [u8; 3]) -> [u8; 3] {
+    let mix = |c: u8| ((u16::from(c) + 255) / 2) as u8;
+    [mix(r), mix(g), mix(b)]
 }
 
-macro_rules! series {
-    ($($path:literal => $f:expr),* $(,)?) => {
-        &[$(Series { path: $path, value: $f }),*]
-    };
+/// One line of a plot: its legend name, palette slot and whether it is a reference.
+#[derive(Clone, Copy)]
+pub struct Line {
+    pub name: &'static str,
+    pub slot: usize,
+    pub reference: bool,
 }
 
-const SERIES: &[Series] = series![
-    "plots/joints/theta1_deg" => |s| s.sample.q[0].to_degrees(),
-    "plots/joints/theta1_ref_deg" => |s| s.sample.q_ref[0].to_degrees(),
-    "plots/joints/theta2_deg" => |s| s.sample.q[1].to_degrees(),
-    "plots/joints/theta2_ref_deg" => |s| s.sample.q_ref[1].to_degrees(),
-    "plots/joints/theta3_deg" => |s| s.sample.q[2].to_degrees(),
-    "plots/joints/theta3_ref_deg" => |s| s.sample.q_ref[2].to_degrees(),
-    "plots/joints/theta4_deg" => |s| s.sample.q[3].to_degrees(),
-    "plots/joints/theta4_ref_deg" => |s| s.sample.q_ref[3].to_degrees(),
-    "plots/nozzle_error/x_mm" => |s| 1e3 * (s.sample.nozzle_ref[0] - s.sample.nozzle[0]),
-    "plots/nozzle_error/y_mm" => |s| 1e3 * (s.sample.nozzle_ref[1] - s.sample.nozzle[1]),
-    "plots/nozzle_error/z_mm" => |s| 1e3 * (s.sample.nozzle_ref[2] - s.sample.nozzle[2]),
-    "plots/torque/tau_a_nm" => |s| s.sample.tau[0],
-    "plots/torque/tau_b_nm" => |s| s.sample.tau[1],
-    "plots/torque/tau_d_nm" => |s| s.sample.tau[2],
-    "plots/torque/tau_g_nm" => |s| s.sample.tau[3],
-    "plots/chassis_error/e1_mm" => |s| 1e3 * s.sample.e[0],
-    "plots/chassis_error/e2_mm" => |s| 1e3 * s.sample.e[1],
-    "plots/chassis_error/e3_deg" => |s| s.sample.e[2].to_degrees(),
-    "plots/tracks/left_mps" => |s| s.sample.tracks.left,
-    "plots/tracks/right_mps" => |s| s.sample.tracks.right,
-    "plots/chassis/speed_mps" => |s| s.sample.chassis[3],
-    "plots/chassis/speed_ref_mps" => |s| s.sample.chassis_ref[3],
-    "plots/agent/remaining_kg" => |s| s.agent_remaining_kg,
-    "plots/fire/burning_cells" => |s| s.field.burning_count() as f64,
+const fn m(name: &'static str, slot: usize) -> Line {
+    Line {
+        name,
+        slot,
+        reference: false,
+    }
+}
+
+const fn r(name: &'static str, slot: usize) -> Line {
+    Line {
+        name,
+        slot,
+        reference: true,
+    }
+}
+
+/// One plot: entity path, view title (with units), its lines and how to read them.
+pub struct PlotSpec {
+    pub path: &'static str,
+    pub title: &'static str,
+    pub lines: &'static [Line],
+    /// Logged every this many plotted steps: 1 for what changes within a control period
+    /// (the errors the report states, the chattering torques), [`SLOW`] for the rest.
+    every: u64,
+    value: fn(&StepView, &mut Vec<f64>),
+}
+
+/// Smooth series are plotted at 1/5 of the control rate (200 Hz at 1 kHz): the eye sees no
+/// difference, the file is a third smaller.
+pub const SLOW: u64 = 5;
+
+fn deg(v: f64) -> f64 {
+    v.to_degrees()
+}
+
+pub const PLOTS: &[PlotSpec] = &[
+    PlotSpec {
+        path: "plots/joints",
+        title: "Fig. 11 · joint angles θ and θ_ref (°)",
+        lines: &[
+            m("θ1", 0),
+            m("θ2", 1),
+            m("θ3", 2),
+            m("θ4", 3),
+            r("θ1_ref", 0),
+            r("θ2_ref", 1),
+            r("θ3_ref", 2),
+            r("θ4_ref", 3),
+        ],
+        every: SLOW,
+        value: |s, out| {
+            out.extend(s.sample.q.iter().map(|q| deg(*q)));
+            out.extend(s.sample.q_ref.iter().map(|q| deg(*q)));
+        },
+    },
+    PlotSpec {
+        path: "plots/nozzle",
+        title: "Fig. 11 · nozzle position P and P_ref (m, world)",
+        lines: &[
+            m("x", 0),
+            m("y", 1),
+            m("z", 2),
+            r("x_ref", 0),
+            r("y_ref", 1),
+            r("z_ref", 2),
+        ],
+        every: SLOW,
+        value: |s, out| {
+            out.extend_from_slice(&s.sample.nozzle);
+            out.extend_from_slice(&s.sample.nozzle_ref);
+        },
+    },
+    PlotSpec {
+        path: "plots/nozzle_error",
+        title: "Fig. 12 · nozzle error P_ref − P (mm)",
+        lines: &[m("e_x", 0), m("e_y", 1), m("e_z", 2)],
+        every: 1,
+        value: |s, out| {
+            for k in 0..3 {
+                out.push(1e3 * (s.sample.nozzle_ref[k] - s.sample.nozzle[k]));
+            }
+        },
+    },
+    PlotSpec {
+        path: "plots/joint_error",
+        title: "Fig. 12 · joint error θ_ref − θ (°)",
+        lines: &[m("e_θ1", 0), m("e_θ2", 1), m("e_θ3", 2), m("e_θ4", 3)],
+        every: SLOW,
+        value: |s, out| {
+            for k in 0..4 {
+                out.push(deg(s.sample.q_ref[k] - s.sample.q[k]));
+            }
+        },
+    },
+    PlotSpec {
+        path: "plots/torque",
+        title: "Fig. 12 · joint torques τ (N·m)",
+        lines: &[m("τ_a", 0), m("τ_b", 1), m("τ_d", 2), m("τ_g", 3)],
+        every: 1,
+        value: |s, out| out.extend_from_slice(&s.sample.tau),
+    },
+    PlotSpec {
+        path: "plots/chassis_error",
+        title: "Fig. 15 · chassis errors e1, e2 (mm)",
+        lines: &[m("e1", 0), m("e2", 1)],
+        every: 1,
+        value: |s, out| out.extend([1e3 * s.sample.e[0], 1e3 * s.sample.e[1]]),
+    },
+    PlotSpec {
+        path: "plots/heading_error",
+        title: "Fig. 15 · heading error e3 (°)",
+        lines: &[m("e3", 2)],
+        every: 1,
+        value: |s, out| out.push(deg(s.sample.e[2])),
+    },
+    PlotSpec {
+        path: "plots/tracks",
+        title: "Fig. 15 · track speed commands (m/s)",
+        lines: &[m("left", 0), m("right", 1)],
+        every: SLOW,
+        value: |s, out| out.extend([s.sample.tracks.left, s.sample.tracks.right]),
+    },
+    PlotSpec {
+        path: "plots/chassis",
+        title: "Chassis speed v and v_ref (m/s)",
+        lines: &[m("v", 0), r("v_ref", 0)],
+        every: SLOW,
+        value: |s, out| out.extend([s.sample.chassis[3], s.sample.chassis_ref[3]]),
+    },
+    PlotSpec {
+        path: "plots/agent",
+        title: "Agent remaining (kg)",
+        lines: &[m("agent", 2)],
+        every: SLOW,
+        value: |s, out| out.push(s.agent_remaining_kg),
+    },
+    PlotSpec {
+        path: "plots/fire",
+        title: "Burning cells (count)",
+        lines: &[m("burning", 0)],
+        every: SLOW,
+        value: |s, out| out.push(s.field.burning_count() as f64),
+    },
 ];
 
+/// Logs each plot's names, colours and widths once.
+pub fn log_styles(rec: &RecordingStream) -> Result<(), rerun::RecordingStreamError> {
+    for plot in PLOTS {
+        let colors = plot.lines.iter().map(|l| {
+            let c = PALETTE[l.slot];
+            let [r, g, b] = if l.reference { lighter(c) } else { c };
+            rerun::Color::from_rgb(r, g, b)
+        });
+        let widths = plot.lines.iter().map(|l| {
+            if l.reference {
+                REFERENCE_WIDTH
+            } else {
+                MEASURED_WIDTH
+            }
+        });
+        rec.log_static(
+            plot.path,
+            &rerun::SeriesLines::new()
+                .with_names(plot.lines.iter().map(|l| l.name))
+                .with_colors(colors)
+                .with_widths(widths),
+        )?;
+    }
+    Ok(())
+}
+
 pub struct Plots {
-    times: Vec<f64>,
+    /// Plotted steps so far.
+    steps: u64,
+    /// Per plot, the times and its rows flattened (`lines.len()` values a row).
+    times: Vec<Vec<f64>>,
     values: Vec<Vec<f64>>,
+    /// Per plot, the smallest and largest finite value logged.
+    ranges: Vec<Option<(f64, f64)>>,
 }
 
 impl Plots {
     pub fn new() -> Self {
         Self {
-            times: Vec::with_capacity(FLUSH_ROWS),
-            values: SERIES
+            steps: 0,
+            times: PLOTS
                 .iter()
                 .map(|_| Vec::with_capacity(FLUSH_ROWS))
                 .collect(),
+            values: PLOTS
+                .iter()
+                .map(|p| Vec::with_capacity(FLUSH_ROWS * p.lines.len()))
+                .collect(),
+            ranges: vec![None; PLOTS.len()],
         }
     }
 
+    /// Rows buffered since the last flush (of the plot that is logged every step).
     pub fn len(&self) -> usize {
-        self.times.len()
+        self.times.iter().map(Vec::len).max().unwrap_or(0)
     }
 
     pub fn push(&mut self, step: &StepView) {
-        self.times.push(step.t);
-        for (series, column) in SERIES.iter().zip(&mut self.values) {
-            column.push((series.value)(step));
+        let k = self.steps;
+        self.steps += 1;
+        for (i, plot) in PLOTS.iter().enumerate() {
+            if !k.is_multiple_of(plot.every) {
+                continue;
+            }
+            let column = &mut self.values[i];
+            self.times[i].push(step.t);
+            let from = column.len();
+            (plot.value)(step, column);
+            debug_assert_eq!(column.len() - from, plot.lines.len());
+            let range = &mut self.ranges[i];
+            for v in column[from..].iter().copied().filter(|v| v.is_finite()) {
+                *range = Some(match *range {
+                    Some((lo, hi)) => (lo.min(v), hi.max(v)),
+                    None => (v, v),
+                });
+            }
         }
     }
 
+    /// Per plot (in [`PLOTS`] order), the range of the values logged so far.
+    pub fn ranges(&self) -> &[Option<(f64, f64)>] {
+        &self.ranges
+    }
+
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), rerun::RecordingStreamError> {
-        if self.times.is_empty() {
-            return Ok(());
-        }
-        for (series, column) in SERIES.iter().zip(&mut self.values) {
-            let time =
-                rerun::TimeColumn::new_duration_secs(super::TIMELINE, self.times.iter().copied());
+        for ((plot, times), column) in PLOTS.iter().zip(&mut self.times).zip(&mut self.values) {
+            if times.is_empty() {
+                continue;
+            }
+            let rows = times.len();
+            let time = rerun::TimeColumn::new_duration_secs(super::TIMELINE, times.drain(..));
             let scalars = rerun::Scalars::new(column.drain(..))
-                .columns_of_unit_batches()
+                .columns(std::iter::repeat_n(plot.lines.len(), rows))
                 .map_err(rerun::RecordingStreamError::from)?;
-            rec.send_columns(series.path, [time], scalars)?;
+            rec.send_columns(plot.path, [time], scalars)?;
         }
-        self.times.clear();
         Ok(())
     }
 }

@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector4};
 use rerun::RecordingStream;
 
 use crate::mission::StepView;
+use crate::modelsim::BodyView;
 use crate::robot::coords::to_urdf;
 use crate::robot::model::{pose_of, ARM_JOINTS};
 use crate::robot::tree::joint_motion;
@@ -33,6 +34,10 @@ pub struct RobotLogger {
     root_path: String,
     /// Arm joints: (index into the URDF joint list, entity path of the child link).
     moving: Vec<(usize, String)>,
+    /// Per moving joint, its parent link (whose entity holds the child's entity).
+    parents: Vec<String>,
+    /// The root link (the chassis).
+    root: String,
     urdf: urdf_rs::Robot,
     /// Buffered frames: times, then per entity (root first, then `moving`) its poses.
     times: Vec<f64>,
@@ -134,9 +139,15 @@ impl RobotLogger {
         }
         let root_path = path_of(&root);
         let poses = vec![Vec::new(); moving.len() + 1];
+        let parents = moving
+            .iter()
+            .map(|(i, _)| urdf.joints[*i].parent.link.clone())
+            .collect();
         Ok(Self {
             root_path,
             moving,
+            parents,
+            root,
             urdf,
             times: Vec::new(),
             poses,
@@ -183,23 +194,42 @@ impl RobotLogger {
         Ok(())
     }
 
-    /// Buffers the chassis pose and the joint transforms of one frame.
-    pub fn push(&mut self, step: &StepView) {
+    /// Buffers the chassis pose and the joint transforms of one frame: from the plant's
+    /// bodies where it has them (the Rapier plant: the chassis' 6-DoF pose and each link's
+    /// pose relative to its parent's), else from the sensed planar pose and joint angles.
+    pub fn push(&mut self, step: &StepView, bodies: Option<&BodyView>) {
         let c = &step.sample.chassis;
-        let chassis = Isometry3::from_parts(
-            Translation3::new(c[0], c[1], 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c[2]),
+        let chassis = bodies.map_or_else(
+            || {
+                Isometry3::from_parts(
+                    Translation3::new(c[0], c[1], 0.0),
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c[2]),
+                )
+            },
+            |b| b.chassis,
         );
         self.times.push(step.t);
         self.poses[0].push(chassis);
         let values = to_urdf(&Vector4::from(step.sample.q));
         for (k, (i, _)) in self.moving.iter().enumerate() {
             let joint = &self.urdf.joints[*i];
-            let v = ARM_JOINTS
-                .iter()
-                .position(|n| *n == joint.name)
-                .map_or(0.0, |a| values[a]);
-            self.poses[k + 1].push(pose_of(&joint.origin) * joint_motion(joint, v));
+            let parent = &self.parents[k];
+            let simulated = bodies.and_then(|b| {
+                let child = b.links.get(&joint.child.link)?;
+                let parent = b
+                    .links
+                    .get(parent)
+                    .or((*parent == self.root).then_some(&b.chassis))?;
+                Some(parent.inverse() * child)
+            });
+            let pose = simulated.unwrap_or_else(|| {
+                let v = ARM_JOINTS
+                    .iter()
+                    .position(|n| *n == joint.name)
+                    .map_or(0.0, |a| values[a]);
+                pose_of(&joint.origin) * joint_motion(joint, v)
+            });
+            self.poses[k + 1].push(pose);
         }
     }
 }

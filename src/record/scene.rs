@@ -8,14 +8,18 @@ use super::robot::transform;
 use crate::fire::{CellPhase, FireField, Flame, ThermalImage};
 use crate::mission::stage2::SprayStop;
 use crate::mission::{Mission, StepView};
+use crate::modelsim::BodyView;
 
 type Result = std::result::Result<(), rerun::RecordingStreamError>;
 
 /// Cell colours and paths are logged at most this often (Hz): they change slowly and the
 /// growing paths cost O(n) per frame.
 const SLOW_HZ: f64 = 10.0;
-/// The cone is drawn this long along its axis (m), not to its full range.
-const CONE_DRAW_M: f64 = 1.2;
+/// The deposit (kg/m²) drawn as a ball the size of its cell.
+pub const AGENT_FULL_KG_M2: f64 = 1.0;
+
+/// Contact force arrows: metres of arrow per newton (1 kN → 1 m).
+pub const CONTACT_M_PER_N: f64 = 1e-3;
 
 pub struct SceneLogger {
     chassis_path: Vec<[f32; 3]>,
@@ -42,16 +46,40 @@ fn cell_color(field: &FireField, i: usize) -> rerun::Color {
     }
 }
 
-/// A colour for a temperature, black → red → yellow → white over [ambient, 1100 K].
-fn heat(t: f32, ambient: f32) -> [u8; 3] {
-    if !t.is_finite() {
-        return [0, 0, 80]; // dropped-out pixel
+/// The top of the thermal image's colour map (K): a wood-crib flame.
+pub const THERMAL_MAX_K: f64 = 1100.0;
+
+/// A frame's temperatures at `1/factor` of its resolution (the mean of each `factor`²
+/// block's readings, NaN-free; 0 where every reading dropped out), rounded to whole kelvin:
+/// what the viewer shows. Returns the pixels and the size.
+pub fn thermal_pixels(image: &ThermalImage, factor: u32) -> (Vec<u16>, [u32; 2]) {
+    let f = factor.max(1);
+    let (w, h) = (image.width / f, image.height / f);
+    let (w, h) = (w.max(1), h.max(1));
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for v in 0..h {
+        for u in 0..w {
+            let (mut sum, mut n) = (0.0f64, 0u32);
+            for dv in 0..f {
+                for du in 0..f {
+                    let (x, y) = (u * f + du, v * f + dv);
+                    if x < image.width && y < image.height {
+                        let t = image.temp_k[(y * image.width + x) as usize];
+                        if t.is_finite() {
+                            sum += f64::from(t);
+                            n += 1;
+                        }
+                    }
+                }
+            }
+            out.push(if n == 0 {
+                0
+            } else {
+                (sum / f64::from(n)).round().clamp(0.0, 65535.0) as u16
+            });
+        }
     }
-    let x = ((t - ambient) / (1100.0 - ambient)).clamp(0.0, 1.0);
-    let r = (3.0 * x).min(1.0);
-    let g = (3.0 * x - 1.0).clamp(0.0, 1.0);
-    let b = (3.0 * x - 2.0).clamp(0.0, 1.0);
-    [(255.0 * r) as u8, (255.0 * g) as u8, (255.0 * b) as u8]
+    (out, [w, h])
 }
 
 impl SceneLogger {
@@ -134,8 +162,16 @@ impl SceneLogger {
         })
     }
 
-    pub fn log(&mut self, rec: &RecordingStream, step: &StepView) -> Result {
+    pub fn log(
+        &mut self,
+        rec: &RecordingStream,
+        step: &StepView,
+        bodies: Option<&BodyView>,
+    ) -> Result {
         let s = step.sample;
+        if let Some(bodies) = bodies {
+            self.contacts(rec, bodies)?;
+        }
         if let Some(spray) = step.spray {
             let axis = spray.axis.into_inner();
             // Two unit vectors across the axis.
@@ -144,9 +180,10 @@ impl SceneLogger {
                 .try_normalize(1e-9)
                 .unwrap_or(Vector3::x());
             let b = axis.cross(&a);
-            let r = CONE_DRAW_M * spray.half_angle_rad.tan();
+            // At its true length: the spray's range.
+            let r = spray.range_m * spray.half_angle_rad.tan();
             let tip = spray.origin;
-            let base = tip + axis * CONE_DRAW_M;
+            let base = tip + axis * spray.range_m;
             let ring: Vec<[f32; 3]> = (0..=24)
                 .map(|i| {
                     let t = i as f64 / 24.0 * std::f64::consts::TAU;
@@ -185,6 +222,7 @@ impl SceneLogger {
             "world/fire/cells",
             &rerun::Points3D::update_fields().with_colors(colors),
         )?;
+        self.log_agent(rec, step)?;
         self.chassis_path
             .push([s.chassis[0] as f32, s.chassis[1] as f32, 0.015]);
         self.nozzle_path
@@ -195,6 +233,52 @@ impl SceneLogger {
             s.nozzle_ref[2] as f32,
         ]);
         self.log_paths(rec)
+    }
+
+    /// The agent on each wetted cell: a pale blue ball over the cell whose area grows with the
+    /// deposit (kg/m²), at most the cell's size at [`AGENT_FULL_KG_M2`].
+    fn log_agent(&self, rec: &RecordingStream, step: &StepView) -> Result {
+        let cells = step.fire.cells();
+        let half = 0.5 * step.fire.cell_size_m();
+        let (mut at, mut radii) = (Vec::new(), Vec::new());
+        for (i, cell) in cells.iter().enumerate() {
+            let kg = step.field.cell(i).agent_kg_m2;
+            if kg > 0.0 {
+                at.push(p3(&cell.centre));
+                radii.push((half * (kg / AGENT_FULL_KG_M2).sqrt().min(1.0)) as f32);
+            }
+        }
+        if at.is_empty() {
+            return Ok(());
+        }
+        rec.log(
+            "world/fire/agent",
+            &rerun::Points3D::new(at)
+                .with_radii(radii)
+                .with_colors([rerun::Color::from_unmultiplied_rgba(170, 210, 255, 230)]),
+        )
+    }
+
+    /// The track contacts: where each station touches the ground, and the ground's force
+    /// there as an arrow (their own entities, so the viewer can hide either).
+    fn contacts(&self, rec: &RecordingStream, bodies: &BodyView) -> Result {
+        let points: Vec<[f32; 3]> = bodies.contacts.iter().map(|c| p3(&c.point)).collect();
+        rec.log(
+            "world/contacts/points",
+            &rerun::Points3D::new(points.iter().copied())
+                .with_radii([0.012])
+                .with_colors([rerun::Color::from_rgb(255, 230, 0)]),
+        )?;
+        rec.log(
+            "world/contacts/forces",
+            &rerun::Arrows3D::from_vectors(bodies.contacts.iter().map(|c| {
+                let v = c.force_n * CONTACT_M_PER_N;
+                [v.x as f32, v.y as f32, v.z as f32]
+            }))
+            .with_origins(points)
+            .with_radii([0.006])
+            .with_colors([rerun::Color::from_rgb(255, 230, 0)]),
+        )
     }
 
     fn log_paths(&self, rec: &RecordingStream) -> Result {
@@ -245,31 +329,81 @@ impl SceneLogger {
         )
     }
 
-    pub fn camera(&self, rec: &RecordingStream, image: &ThermalImage, flames: &[Flame]) -> Result {
-        let (w, h) = (image.width, image.height);
-        let ambient = image.ambient_k as f32;
-        let mut rgb = Vec::with_capacity((w * h * 3) as usize);
-        for t in &image.temp_k {
-            rgb.extend_from_slice(&heat(*t, ambient));
-        }
-        rec.log("camera/thermal", &rerun::Image::from_rgb24(rgb, [w, h]))?;
+    /// One thermal frame: the temperatures colour-mapped (inferno over [ambient, 1100 K]) at
+    /// `1/factor` of the camera's resolution, the flames (or hot spots) labelled with their
+    /// peak temperature, and in 3D the camera, its rays to them and where they hit.
+    pub fn camera(
+        &self,
+        rec: &RecordingStream,
+        image: &ThermalImage,
+        flames: &[Flame],
+        factor: u32,
+        what: &str,
+    ) -> Result {
+        let (pixels, [w, h]) = thermal_pixels(image, factor);
+        let bytes: Vec<u8> = pixels.iter().flat_map(|p| p.to_le_bytes()).collect();
+        rec.log(
+            "camera/thermal",
+            &rerun::DepthImage::from_data_type_and_bytes(
+                bytes,
+                [w, h],
+                rerun::ChannelDatatype::U16,
+            )
+            .with_meter(1.0)
+            .with_colormap(rerun::components::Colormap::Inferno)
+            .with_depth_range([image.ambient_k, THERMAL_MAX_K]),
+        )?;
+        let scale = 1.0 / factor.max(1) as f32;
+        let labels: Vec<String> = flames
+            .iter()
+            .enumerate()
+            .map(|(i, f)| format!("{what}{} {:.0} K", i + 1, f.peak_temp_k))
+            .collect();
+        // A box of the hot spot's area around its centroid.
+        let sizes: Vec<[f32; 2]> = flames
+            .iter()
+            .map(|f| {
+                let side = (f.pixels as f32).sqrt().max(4.0) * scale;
+                [side, side]
+            })
+            .collect();
         rec.log(
             "camera/thermal/detections",
-            &rerun::Points2D::new(
-                flames
-                    .iter()
-                    .map(|f| [f.centroid_px.0 as f32, f.centroid_px.1 as f32]),
+            &rerun::Boxes2D::from_centers_and_sizes(
+                flames.iter().map(|f| {
+                    [
+                        f.centroid_px.0 as f32 * scale,
+                        f.centroid_px.1 as f32 * scale,
+                    ]
+                }),
+                sizes,
             )
-            .with_labels((1..=flames.len()).map(|i| format!("F{i}")))
-            .with_radii([6.0])
+            .with_labels(labels.clone())
+            .with_radii([0.8])
             .with_colors([rerun::Color::from_rgb(0, 255, 120)]),
         )?;
+        // The looks' flames stay in 3D until the next look; the hot spots of the frames
+        // between the looks apart from them.
+        let (points, rays) = if what == "F" {
+            ("world/points/F", "world/rays/F")
+        } else {
+            ("world/points/hot_spots", "world/rays/hot_spots")
+        };
+        // Only the looks' flames are labelled in 3D (the hot spots would crowd the scene).
+        let labels = if what == "F" { labels } else { Vec::new() };
         rec.log(
-            "world/points/F",
+            points,
             &rerun::Points3D::new(flames.iter().map(|f| p3(&f.world)))
-                .with_labels((1..=flames.len()).map(|i| format!("F{i}")))
+                .with_labels(labels)
                 .with_radii([0.05])
                 .with_colors([rerun::Color::from_rgb(0, 255, 120)]),
+        )?;
+        let eye = Point3::from(image.pose.translation.vector);
+        rec.log(
+            rays,
+            &rerun::LineStrips3D::new(flames.iter().map(|f| [p3(&eye), p3(&f.world)]))
+                .with_radii([0.004])
+                .with_colors([rerun::Color::from_unmultiplied_rgba(0, 255, 120, 160)]),
         )?;
         let pose: &Isometry3<f64> = &image.pose;
         rec.log("world/thermal_camera", &transform(pose))?;
@@ -277,7 +411,7 @@ impl SceneLogger {
             "world/thermal_camera",
             &rerun::Pinhole::from_focal_length_and_resolution(
                 [image.focal_px as f32, image.focal_px as f32],
-                [w as f32, h as f32],
+                [image.width as f32, image.height as f32],
             )
             .with_camera_xyz(rerun::components::ViewCoordinates::FLU)
             .with_image_plane_distance(0.5),

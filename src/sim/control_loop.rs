@@ -61,4 +61,23 @@ impl modelsim::Plant for Plant {
     fn applied_tau(&self) -> Vector4<f64> {
         self.tau_applied()
     }
+
+    fn bodies(&self) -> Option<modelsim::BodyView> {
+        let links = self.link_poses();
+        let contacts = self
+            .track_stations()
+            .into_iter()
+            .filter(|s| s.ground_force_n.norm() > 0.0)
+            .map(|s| modelsim::ContactView {
+                // Under the station's ball, where it touches the ground.
+                point: nalgebra::Point3::from(s.centre - nalgebra::Vector3::z() * s.layout.radius),
+                force_n: s.ground_force_n,
+            })
+            .collect();
+        Some(modelsim::BodyView {
+            chassis: self.chassis_pose(),
+            links,
+            contacts,
+        })
+    }
 }

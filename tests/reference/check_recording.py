@@ -1,6 +1,10 @@
 #!/usr/bin/env python3
 """Checks a firetwin recording against the report of the same run, with Rerun's own tools:
-`rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader.
+`rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader: the entities a
+user looks for, the plotted maximum error equal to the report's, every plot's series named
+and in colours of their own (references lighter and thinner), the thermal camera as a
+colour-mapped temperature image with a frame at every look, and on the Rapier plant a
+chassis that rolls and pitches.
 
     python3 tests/reference/check_recording.py RUN.rrd RUN.json
 """
@@ -21,29 +25,120 @@ REQUIRED = [
     "/world/points/A",
     "/world/points/K",
     "/log/mission",
-    "/plots/joints/theta1_deg",
-    "/plots/nozzle_error/x_mm",
-    "/plots/torque/tau_b_nm",
-    "/plots/chassis_error/e1_mm",
-    "/plots/tracks/left_mps",
-    "/plots/agent/remaining_kg",
-    "/plots/fire/burning_cells",
+    "/plots/joints",
+    "/plots/nozzle",
+    "/plots/nozzle_error",
+    "/plots/joint_error",
+    "/plots/torque",
+    "/plots/chassis_error",
+    "/plots/heading_error",
+    "/plots/tracks",
+    "/plots/chassis",
+    "/plots/agent",
+    "/plots/fire",
+    "/camera/thermal",
+    "/camera/thermal/detections",
 ]
 
+PLOTS = [e for e in REQUIRED if e.startswith("/plots/")]
 
-def series(chunks, entity):
-    """(time_s, value) pairs of a scalar series, in time order."""
+# A thermal frame shows at least this many distinct temperatures (the fire is not one colour).
+MIN_THERMAL_VALUES = 64
+# Frames in a run: the looks' and the recording's own at `record.thermal_hz` (1 Hz).
+MIN_THERMAL_FRAMES = 5
+
+
+def seconds(t):
+    return t.total_seconds() if hasattr(t, "total_seconds") else t / 1e9
+
+
+def series(chunks, entity, index=0):
+    """(time_s, value) pairs of one series of a plot (its `index`th scalar), in time order."""
     rows = []
     for c in chunks:
-        if c.entity_path != entity:
+        if c.entity_path != entity or "Scalars:scalars" not in c.to_record_batch().schema.names:
             continue
         batch = c.to_record_batch()
         times = batch.column("sim_time").to_pylist()
         values = batch.column("Scalars:scalars").to_pylist()
         for t, v in zip(times, values):
-            rows.append((t.total_seconds() if hasattr(t, "total_seconds") else t / 1e9, v[0]))
+            rows.append((seconds(t), v[index]))
     rows.sort()
     return rows
+
+
+def column(chunks, entity, name):
+    """(time_s or None, value) of every row of `entity` that has component `name`."""
+    rows = []
+    for c in chunks:
+        if c.entity_path != entity:
+            continue
+        batch = c.to_record_batch()
+        if name not in batch.schema.names:
+            continue
+        times = (batch.column("sim_time").to_pylist() if "sim_time" in batch.schema.names
+                 else [None] * batch.num_rows)
+        for t, v in zip(times, batch.column(name).to_pylist()):
+            if v is not None:
+                rows.append((None if t is None else seconds(t), v))
+    return rows
+
+
+def check_plots(chunks):
+    """Every plot: one name, colour and width per series, the colours distinct, each
+    reference lighter (its channels at least its measured series') and thinner."""
+    for plot in PLOTS:
+        styles = column(chunks, plot, "SeriesLines:colors")
+        assert styles, f"{plot}: no series colours"
+        colors = styles[0][1]
+        names = column(chunks, plot, "SeriesLines:names")[0][1]
+        widths = column(chunks, plot, "SeriesLines:widths")[0][1]
+        width = len(column(chunks, plot, "Scalars:scalars")[0][1])
+        assert len(colors) == len(names) == len(widths) == width, (plot, colors, names, width)
+        assert len(set(colors)) == len(colors), f"{plot}: series share a colour: {colors}"
+        assert len(set(names)) == len(names), f"{plot}: series share a name: {names}"
+        rgb = lambda c: [(c >> 24) & 255, (c >> 16) & 255, (c >> 8) & 255]
+        for i, name in enumerate(names):
+            if name.endswith("_ref"):
+                j = names.index(name[: -len("_ref")])
+                assert widths[i] < widths[j], f"{plot}: {name} is not thinner"
+                assert all(a >= b for a, b in zip(rgb(colors[i]), rgb(colors[j]))) and \
+                    sum(rgb(colors[i])) > sum(rgb(colors[j])), f"{plot}: {name} is not lighter"
+
+
+def check_thermal(chunks, report):
+    """The thermal image: colour-mapped (a thermal map, with its range), many temperatures in
+    a frame, a frame at Home and at the Stage II look, and enough frames in the run."""
+    frames = column(chunks, "/camera/thermal", "DepthImage:buffer")
+    assert len(frames) >= MIN_THERMAL_FRAMES, f"{len(frames)} thermal frames"
+    colormaps = {v[0] for _, v in column(chunks, "/camera/thermal", "DepthImage:colormap")}
+    assert colormaps == {2}, f"thermal colour map {colormaps} (2 = inferno)"
+    ranges = column(chunks, "/camera/thermal", "DepthImage:depth_range")
+    assert ranges and all(r[0][1] > r[0][0] for _, r in ranges), ranges
+    fmt = column(chunks, "/camera/thermal", "DepthImage:format")[0][1][0]
+    assert fmt["channel_datatype"] == 8, fmt  # u16: whole kelvin
+    values = max(len(set(zip(v[0][0::2], v[0][1::2]))) for _, v in frames)
+    assert values >= MIN_THERMAL_VALUES, f"at most {values} temperatures in a frame"
+    times = sorted(t for t, _ in frames)
+    assert times[0] == 0.0, f"no frame at Home (first at {times[0]} s)"
+    looks = [t for t, v in column(chunks, "/log/mission", "TextLog:text")
+             if "the camera finds" in v[0]]
+    for t in looks:
+        assert any(abs(f - t) < 1e-9 for f in times), f"no frame at the Stage II look ({t} s)"
+    if report["flames"]["detected_stage2"] > 0:
+        assert column(chunks, "/world/points/F", "Points3D:positions")
+
+
+def check_chassis(chunks, report):
+    """On the Rapier plant the chassis is drawn from the physics pose: it rolls or pitches."""
+    quats = [q[0] for _, q in column(chunks, "/world/robot/chassis", "Transform3D:quaternion")]
+    assert quats, "no chassis pose"
+    tilt = max((qx * qx + qy * qy) ** 0.5 for qx, qy, _, _ in quats)
+    if report["plant"] == "Rapier physics":
+        assert tilt > 1e-5, f"the chassis never rolls or pitches (max |q_xy| {tilt})"
+        assert column(chunks, "/world/contacts/forces", "Arrows3D:vectors"), "no contact forces"
+    else:
+        assert tilt == 0.0, f"a planar plant's chassis tilts ({tilt})"
 
 
 def main():
@@ -56,12 +151,15 @@ def main():
     missing = [e for e in REQUIRED if e not in entities]
     assert not missing, f"missing entities: {missing}"
     end = report["sim"]["stage1_end_s"]
-    e1 = [abs(v) for t, v in series(chunks, "/plots/chassis_error/e1_mm") if t <= end + 1e-9]
+    e1 = [abs(v) for t, v in series(chunks, "/plots/chassis_error", 0) if t <= end + 1e-9]
     assert e1, "no e1 samples in Stage I"
     expected = report["chassis_tracking"]["max_e1_mm"]
     assert abs(max(e1) - expected) <= 1e-9 * max(1.0, expected), (max(e1), expected)
-    steps = len(series(chunks, "/plots/agent/remaining_kg"))
+    steps = len(series(chunks, "/plots/chassis_error"))
     assert steps == report["sim"]["steps"], (steps, report["sim"]["steps"])
+    check_plots(chunks)
+    check_thermal(chunks, report)
+    check_chassis(chunks, report)
     print(f"{rrd}: verified; {len(entities)} entities; max |e1| {max(e1):.6f} mm = report; "
           f"{steps} plotted steps")
 
