@@ -33,6 +33,7 @@
   <material name="arm_yellow"><color rgba="0.95 0.70 0.10 1"/></material>
   <material name="steel"><color rgba="0.60 0.62 0.65 1"/></material>
   <material name="nozzle_blue"><color rgba="0.15 0.35 0.85 1"/></material>
+  <material name="extinguisher_red"><color rgba="0.90 0.03 0.05 1"/></material>
 
   <!-- Tracked chassis. Origin on the ground under the geometric centre. -->
   <link name="chassis">
@@ -41,10 +42,17 @@
       <mass value="300"/>
       <inertia ixx="19.1" ixy="0" ixz="0" iyy="67.1" iyz="0" izz="80.0"/>
     </inertial>
+    <!-- Visual meshes: assets/, made by assets/generate_meshes.py; the collisions stay boxes. -->
     <visual>
       <origin xyz="0 0 0.325" rpy="0 0 0"/>
-      <geometry><box size="1.60 0.80 0.35"/></geometry>
+      <geometry><mesh filename="../assets/chassis_body.obj"/></geometry>
       <material name="chassis_red"/>
+    </visual>
+    <!-- The extinguisher on the rear deck (drawn only: its mass is in the chassis'). -->
+    <visual>
+      <origin xyz="-0.55 0.22 0.51" rpy="0 0 0"/>
+      <geometry><mesh filename="../assets/extinguisher.obj"/></geometry>
+      <material name="extinguisher_red"/>
     </visual>
     <collision>
       <origin xyz="0 0 0.325" rpy="0 0 0"/>
@@ -124,7 +132,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0.10" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.22" length="0.20"/></geometry>
+      <geometry><mesh filename="../assets/turret.obj"/></geometry>
       <material name="arm_yellow"/>
     </visual>
     <collision>
@@ -245,7 +253,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.075 0 0" rpy="0 1.5707963 0"/>
-      <geometry><cylinder radius="0.03" length="0.15"/></geometry>
+      <geometry><mesh filename="../assets/nozzle.obj"/></geometry>
       <material name="nozzle_blue"/>
     </visual>
   </link>

@@ -9,7 +9,7 @@
 use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, ScalarAxis, TimePanelBlueprint,
-    ViewBlueprint, ViewContents, ViewportBlueprint,
+    ViewBlueprint, ViewContents, ViewportBlueprint, VisualBounds2D,
 };
 use rerun::external::re_sdk_types::blueprint::components::{
     ContainerKind, Corner2D, Eye3DKind, PanelState,
@@ -27,8 +27,9 @@ pub struct Framing {
     pub radius: f32,
     /// Per plot in [`PLOTS`] order, the range its values took (None: not known yet).
     pub ranges: Vec<Option<(f64, f64)>>,
-    /// The thermal image's colour-map range (K).
+    /// The thermal image's colour-map range (K) and its size as shown (pixels).
     pub thermal_k: (f64, f64),
+    pub thermal_px: [u32; 2],
 }
 
 /// The thermal view's title: the colour map and its range.
@@ -121,13 +122,13 @@ impl AsComponents for AsDyn<'_> {
 }
 
 /// The value axis of a plot: its data with room above for the legend (one line of the
-/// legend per series, about 22 of a plot's 230 points each), so that the legend covers no data.
+/// legend per series, about 22 of a plot's 260 points each), so that the legend covers no data.
 fn axis(range: Option<(f64, f64)>, lines: usize) -> ScalarAxis {
     let Some((lo, hi)) = range else {
         return ScalarAxis::new();
     };
     let span = (hi - lo).max(1e-6 * hi.abs().max(1.0)).max(1e-9);
-    let legend = (0.05 + lines as f64 * 22.0 / 230.0).min(0.6);
+    let legend = (0.05 + lines as f64 * 22.0 / 260.0).min(0.65);
     // The data takes the lower (1 − legend) of the height.
     let top = hi + span * legend / (1.0 - legend);
     ScalarAxis::new().with_range(rerun::components::Range1D::new(lo - 0.04 * span, top))
@@ -182,12 +183,17 @@ pub fn send(rec: &RecordingStream, framing: &Framing) -> Result<(), rerun::Recor
         ],
         &[("EyeControls3D", &top_eye)],
     )?;
+    let [tw, th] = framing.thermal_px.map(f64::from);
+    let bounds = VisualBounds2D::new(rerun::datatypes::Range2D {
+        x_range: [0.0, tw].into(),
+        y_range: [0.0, th].into(),
+    });
     let thermal = w.view(
         "2D",
         &thermal_title(framing.thermal_k.0, framing.thermal_k.1),
         "camera",
         &["+ $origin/**"],
-        &[],
+        &[("VisualBounds2D", &bounds)],
     )?;
     let below = w.container(ContainerKind::Horizontal, &[thermal, top], &[1.0, 1.0])?;
     let left = w.container(ContainerKind::Vertical, &[scene, below], &[3.0, 2.0])?;
@@ -239,7 +245,12 @@ pub fn send(rec: &RecordingStream, framing: &Framing) -> Result<(), rerun::Recor
     .collect();
     fig15.push(log);
     let fig15 = w.container(ContainerKind::Tabs, &fig15, &[])?;
-    let right = w.container(ContainerKind::Vertical, &[fig11, fig12, fig15], &[])?;
+    // Fig. 11's joint angles have the longest legend: its row is the tallest.
+    let right = w.container(
+        ContainerKind::Vertical,
+        &[fig11, fig12, fig15],
+        &[1.3, 1.0, 1.0],
+    )?;
     let root = w.container(ContainerKind::Horizontal, &[left, right], &[3.0, 2.0])?;
     debug_assert!(root.ends_with(&format!("{:012x}", w.last_container & 0xffff_ffff_ffff)));
     let root_id = rerun::datatypes::Uuid {

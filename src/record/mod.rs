@@ -199,6 +199,10 @@ fn framing(mission: &Mission) -> blueprint::Framing {
         radius: (1.25 * half) as f32,
         ranges: Vec::new(),
         thermal_k: (mission.fire_model.ambient_k, scene::THERMAL_MAX_K),
+        thermal_px: [
+            (mission.scenario.camera.width / THERMAL_DOWNSAMPLE).max(1),
+            (mission.scenario.camera.height / THERMAL_DOWNSAMPLE).max(1),
+        ],
     }
 }
 
@@ -248,6 +252,14 @@ impl Recorder {
                 blueprint::send(&rec, &framing).map_err(|e| rerun_err("blueprint", e))?;
             }
             plots::log_styles(&rec).map_err(|e| rerun_err("plots", e))?;
+            // The thermal image's border (ambient reads black in the colour map).
+            let [w, h] = framing.thermal_px.map(|v| v as f32);
+            rec.log_static(
+                "camera/frame",
+                &rerun::Boxes2D::from_mins_and_sizes([[0.0, 0.0]], [[w, h]])
+                    .with_colors([rerun::Color::from_rgb(90, 90, 90)]),
+            )
+            .map_err(|e| rerun_err("thermal image", e))?;
             let robot =
                 robot::RobotLogger::new(&rec, &mission.model).map_err(|e| rerun_err("robot", e))?;
             let scene =

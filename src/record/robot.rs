@@ -3,6 +3,7 @@
 //! transforms (URDF origin × joint motion).
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector4};
 use rerun::RecordingStream;
@@ -28,6 +29,21 @@ pub fn transform(pose: &Isometry3<f64>) -> rerun::Transform3D {
 fn color(rgba: [f64; 4]) -> rerun::Color {
     let c = |v: f64| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     rerun::Color::from_unmultiplied_rgba(c(rgba[0]), c(rgba[1]), c(rgba[2]), c(rgba[3]))
+}
+
+/// A URDF mesh file name as a path: relative to the URDF's folder (`package://` and
+/// `file://` prefixes dropped).
+fn mesh_path(urdf: &Path, filename: &str) -> PathBuf {
+    let name = filename
+        .strip_prefix("file://")
+        .or_else(|| filename.strip_prefix("package://"))
+        .unwrap_or(filename);
+    let name = Path::new(name);
+    if name.is_absolute() {
+        name.to_path_buf()
+    } else {
+        urdf.parent().unwrap_or(Path::new(".")).join(name)
+    }
 }
 
 pub struct RobotLogger {
@@ -122,7 +138,38 @@ impl RobotLogger {
                                 .with_fill_mode(rerun::FillMode::Solid),
                         )?;
                     }
-                    // Meshes and capsules: their frame still shows as the link's axes.
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        // A mesh the URDF names by a path relative to itself (assets/). A
+                        // copy of the URDF elsewhere (a sweep's variant) may not find it:
+                        // the visual is then left out, and the recording says so.
+                        let file = mesh_path(&model.source, filename);
+                        match rerun::Asset3D::from_file_path(&file) {
+                            Ok(asset) => {
+                                if let Some(s) = scale {
+                                    let s = s.0;
+                                    rec.log_static(
+                                        entity.as_str(),
+                                        &transform(&pose_of(&visual.origin)).with_scale([
+                                            s[0] as f32,
+                                            s[1] as f32,
+                                            s[2] as f32,
+                                        ]),
+                                    )?;
+                                }
+                                rec.log_static(entity.as_str(), &asset.with_albedo_factor(c.0))?;
+                            }
+                            Err(e) => rec.log_static(
+                                "log/recording",
+                                &rerun::TextLog::new(format!(
+                                    "{}: mesh {} not drawn: {e}",
+                                    link.name,
+                                    file.display()
+                                ))
+                                .with_level(rerun::TextLogLevel::WARN),
+                            )?,
+                        }
+                    }
+                    // Capsules: their frame still shows as the link's axes.
                     _ => {}
                 }
             }

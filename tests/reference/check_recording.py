@@ -129,6 +129,24 @@ def check_thermal(chunks, report):
         assert column(chunks, "/world/points/F", "Points3D:positions")
 
 
+# The visual meshes the shipped URDF names (assets/, made by assets/generate_meshes.py).
+MESHES = {"/world/robot/chassis/visual_0", "/world/robot/chassis/visual_1",
+          "/world/robot/chassis/link_1/visual_0",
+          "/world/robot/chassis/link_1/link_2/link_3/link_4/link_5/nozzle/visual_0"}
+
+
+def check_assets(chunks):
+    """The meshes are in the recording as Asset3D with an OBJ's bytes (vertices and faces)."""
+    found = {}
+    for entity in MESHES:
+        blobs = column(chunks, entity, "Asset3D:blob")
+        assert blobs, f"{entity}: no mesh"
+        text = bytes(blobs[0][1][0]).decode()
+        assert text.count("\nv ") >= 8 and text.count("\nf ") >= 6, f"{entity}: not a mesh"
+        found[entity] = len(text)
+    return found
+
+
 def check_chassis(chunks, report):
     """On the Rapier plant the chassis is drawn from the physics pose: it rolls or pitches."""
     quats = [q[0] for _, q in column(chunks, "/world/robot/chassis", "Transform3D:quaternion")]
@@ -160,6 +178,7 @@ def main():
     check_plots(chunks)
     check_thermal(chunks, report)
     check_chassis(chunks, report)
+    check_assets(chunks)
     print(f"{rrd}: verified; {len(entities)} entities; max |e1| {max(e1):.6f} mm = report; "
           f"{steps} plotted steps")
 
