@@ -368,3 +368,22 @@ fn a_physics_sweep_runs_the_rapier_mission_with_the_slip_model() {
         "{row} vs e2 {e2}"
     );
 }
+
+#[test]
+fn a_sweep_with_rrd_charts_each_variants_figures_against_the_swept_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rows, rrd) = (dir.path().join("a3.json"), dir.path().join("a3.rrd"));
+    ok(&sweep(&[
+        "--set",
+        "arm.a3=1.5:1.9:3",
+        "--out",
+        s(&rows),
+        "--rrd",
+        s(&rrd),
+    ]));
+    assert!(!dir.path().join("a3.rrd.partial").exists());
+    common::python_check(
+        "tests/reference/check_sweep_recording.py",
+        &[rrd.as_os_str(), rows.as_os_str()],
+    );
+}

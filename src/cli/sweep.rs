@@ -37,6 +37,10 @@ pub struct Args {
     /// or `.csv`; repeat for both. Without it, CSV on stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Vec<PathBuf>,
+    /// Also write the results as charts to a Rerun recording: each figure against each swept
+    /// axis (pick the axis in the viewer's timeline menu)
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<PathBuf>,
     /// No progress bar and no closing line on stderr
     #[arg(long)]
     pub quiet: bool,
@@ -135,6 +139,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         rows,
     };
     write(&result, &outs)?;
+    if let Some(file) = &args.rrd {
+        crate::record::sweep_chart::write(file, &result)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 

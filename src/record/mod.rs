@@ -15,6 +15,7 @@ mod blueprint;
 mod plots;
 mod robot;
 mod scene;
+pub mod sweep_chart;
 mod viewer;
 
 use std::net::{TcpStream, ToSocketAddrs};
@@ -78,7 +79,7 @@ pub enum RecordError {
     },
 }
 
-fn rerun_err(what: &str, e: impl std::fmt::Display) -> RecordError {
+pub(crate) fn rerun_err(what: &str, e: impl std::fmt::Display) -> RecordError {
     RecordError::Rerun {
         what: what.to_string(),
         message: e.to_string(),
@@ -206,7 +207,7 @@ fn framing(mission: &Mission) -> blueprint::Framing {
     }
 }
 
-fn partial_path(file: &Path) -> PathBuf {
+pub(crate) fn partial_path(file: &Path) -> PathBuf {
     let mut name = file.as_os_str().to_owned();
     name.push(".partial");
     PathBuf::from(name)
