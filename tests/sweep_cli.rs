@@ -416,3 +416,22 @@ fn a_shard_run_with_another_slip_model_does_not_merge() {
     assert!(stderr.contains("different sweep"), "{stderr}");
     assert!(!merged.exists());
 }
+
+#[test]
+fn a_sweep_with_rrd_charts_each_variants_figures_against_the_swept_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rows, rrd) = (dir.path().join("a3.json"), dir.path().join("a3.rrd"));
+    ok(&sweep(&[
+        "--set",
+        "arm.a3=1.5:1.9:3",
+        "--out",
+        s(&rows),
+        "--rrd",
+        s(&rrd),
+    ]));
+    assert!(!dir.path().join("a3.rrd.partial").exists());
+    common::python_check(
+        "tests/reference/check_sweep_recording.py",
+        &[rrd.as_os_str(), rows.as_os_str()],
+    );
+}

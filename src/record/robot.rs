@@ -3,11 +3,13 @@
 //! transforms (URDF origin × joint motion).
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector4};
 use rerun::RecordingStream;
 
 use crate::mission::StepView;
+use crate::modelsim::BodyView;
 use crate::robot::coords::to_urdf;
 use crate::robot::model::{pose_of, ARM_JOINTS};
 use crate::robot::tree::joint_motion;
@@ -29,10 +31,29 @@ fn color(rgba: [f64; 4]) -> rerun::Color {
     rerun::Color::from_unmultiplied_rgba(c(rgba[0]), c(rgba[1]), c(rgba[2]), c(rgba[3]))
 }
 
+/// A URDF mesh file name as a path: relative to the URDF's folder (`package://` and
+/// `file://` prefixes dropped).
+fn mesh_path(urdf: &Path, filename: &str) -> PathBuf {
+    let name = filename
+        .strip_prefix("file://")
+        .or_else(|| filename.strip_prefix("package://"))
+        .unwrap_or(filename);
+    let name = Path::new(name);
+    if name.is_absolute() {
+        name.to_path_buf()
+    } else {
+        urdf.parent().unwrap_or(Path::new(".")).join(name)
+    }
+}
+
 pub struct RobotLogger {
     root_path: String,
     /// Arm joints: (index into the URDF joint list, entity path of the child link).
     moving: Vec<(usize, String)>,
+    /// Per moving joint, its parent link (whose entity holds the child's entity).
+    parents: Vec<String>,
+    /// The root link (the chassis).
+    root: String,
     urdf: urdf_rs::Robot,
     /// Buffered frames: times, then per entity (root first, then `moving`) its poses.
     times: Vec<f64>,
@@ -117,7 +138,38 @@ impl RobotLogger {
                                 .with_fill_mode(rerun::FillMode::Solid),
                         )?;
                     }
-                    // Meshes and capsules: their frame still shows as the link's axes.
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        // A mesh the URDF names by a path relative to itself (assets/). A
+                        // copy of the URDF elsewhere (a sweep's variant) may not find it:
+                        // the visual is then left out, and the recording says so.
+                        let file = mesh_path(&model.source, filename);
+                        match rerun::Asset3D::from_file_path(&file) {
+                            Ok(asset) => {
+                                if let Some(s) = scale {
+                                    let s = s.0;
+                                    rec.log_static(
+                                        entity.as_str(),
+                                        &transform(&pose_of(&visual.origin)).with_scale([
+                                            s[0] as f32,
+                                            s[1] as f32,
+                                            s[2] as f32,
+                                        ]),
+                                    )?;
+                                }
+                                rec.log_static(entity.as_str(), &asset.with_albedo_factor(c.0))?;
+                            }
+                            Err(e) => rec.log_static(
+                                "log/recording",
+                                &rerun::TextLog::new(format!(
+                                    "{}: mesh {} not drawn: {e}",
+                                    link.name,
+                                    file.display()
+                                ))
+                                .with_level(rerun::TextLogLevel::WARN),
+                            )?,
+                        }
+                    }
+                    // Capsules: their frame still shows as the link's axes.
                     _ => {}
                 }
             }
@@ -134,9 +186,15 @@ impl RobotLogger {
         }
         let root_path = path_of(&root);
         let poses = vec![Vec::new(); moving.len() + 1];
+        let parents = moving
+            .iter()
+            .map(|(i, _)| urdf.joints[*i].parent.link.clone())
+            .collect();
         Ok(Self {
             root_path,
             moving,
+            parents,
+            root,
             urdf,
             times: Vec::new(),
             poses,
@@ -183,23 +241,42 @@ impl RobotLogger {
         Ok(())
     }
 
-    /// Buffers the chassis pose and the joint transforms of one frame.
-    pub fn push(&mut self, step: &StepView) {
+    /// Buffers the chassis pose and the joint transforms of one frame: from the plant's
+    /// bodies where it has them (the Rapier plant: the chassis' 6-DoF pose and each link's
+    /// pose relative to its parent's), else from the sensed planar pose and joint angles.
+    pub fn push(&mut self, step: &StepView, bodies: Option<&BodyView>) {
         let c = &step.sample.chassis;
-        let chassis = Isometry3::from_parts(
-            Translation3::new(c[0], c[1], 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c[2]),
+        let chassis = bodies.map_or_else(
+            || {
+                Isometry3::from_parts(
+                    Translation3::new(c[0], c[1], 0.0),
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c[2]),
+                )
+            },
+            |b| b.chassis,
         );
         self.times.push(step.t);
         self.poses[0].push(chassis);
         let values = to_urdf(&Vector4::from(step.sample.q));
         for (k, (i, _)) in self.moving.iter().enumerate() {
             let joint = &self.urdf.joints[*i];
-            let v = ARM_JOINTS
-                .iter()
-                .position(|n| *n == joint.name)
-                .map_or(0.0, |a| values[a]);
-            self.poses[k + 1].push(pose_of(&joint.origin) * joint_motion(joint, v));
+            let parent = &self.parents[k];
+            let simulated = bodies.and_then(|b| {
+                let child = b.links.get(&joint.child.link)?;
+                let parent = b
+                    .links
+                    .get(parent)
+                    .or((*parent == self.root).then_some(&b.chassis))?;
+                Some(parent.inverse() * child)
+            });
+            let pose = simulated.unwrap_or_else(|| {
+                let v = ARM_JOINTS
+                    .iter()
+                    .position(|n| *n == joint.name)
+                    .map_or(0.0, |a| values[a]);
+                pose_of(&joint.origin) * joint_motion(joint, v)
+            });
+            self.poses[k + 1].push(pose);
         }
     }
 }
