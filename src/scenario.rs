@@ -235,6 +235,10 @@ fn zero() -> NonNegative {
     NonNegative(0.0)
 }
 
+fn standard_gravity() -> f64 {
+    crate::robot::GRAVITY
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -243,6 +247,11 @@ pub struct Scenario {
     #[serde(default)]
     pub description: String,
     pub seed: u64,
+    /// Gravitational acceleration (m/s²), the one value both plants (the Rapier world and
+    /// the model-only plant's Eq. 3) and the controllers' model (Eq. 7's G, the plan's
+    /// torque check) use. Default 9.81, the value Pinocchio and MuJoCo use.
+    #[serde(default = "standard_gravity")]
+    pub gravity_mps2: f64,
     pub extinguisher: Extinguisher,
     pub fire: FireSpec,
     pub robot: RobotSpec,
@@ -458,9 +467,10 @@ impl Scenario {
 }
 
 /// `[plant]` keys that the mission sets itself, and where each comes from.
-pub const MISSION_SETS_IN_PLANT: [(&str, &str); 4] = [
+pub const MISSION_SETS_IN_PLANT: [(&str, &str); 5] = [
     ("control_period_s", "`time.control_period_s`"),
     ("seed", "the scenario's `seed`"),
+    ("gravity_mps2", "the scenario's `gravity_mps2`"),
     ("payload_kg", "`robot.payload_kg`"),
     ("obstacles", "the test fire's solid parts (`[fire]`)"),
 ];

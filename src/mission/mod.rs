@@ -26,7 +26,7 @@ use crate::modelsim::{
     Sample, Sensed,
 };
 use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
-use crate::robot::{ArmDynamics, RobotModel};
+use crate::robot::RobotModel;
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
 use aim::{aim_at, nozzle_world};
 use stage2::{plan_stops, SprayStop};
@@ -174,6 +174,9 @@ fn count_by_surface(fire: &TestFire, field: &FireField) -> Vec<(&'static str, us
     tally
 }
 
+/// `gravity_mps2` (m/s²): from the Moon's 1.6 to beyond Jupiter's 24.8; the tracks need
+/// weight to grip, so 0 is not a test ground.
+pub const GRAVITY_MPS2: (f64, f64) = (1.0, 30.0);
 /// Upper bound of `time.max_sim_s` (s).
 pub const MAX_SIM_S: f64 = 3600.0;
 
@@ -292,6 +295,13 @@ impl Mission {
             }
             other => invalid(file, format!("plant: {other}")),
         })?;
+        in_range(
+            file,
+            "gravity_mps2",
+            scenario.gravity_mps2,
+            GRAVITY_MPS2,
+            "m/s²",
+        )?;
         let t = &scenario.time;
         in_range(
             file,
@@ -408,6 +418,7 @@ impl Mission {
             chassis: chassis_path,
             pass,
             payload_kg,
+            gravity_mps2: scenario.gravity_mps2,
             ..defaults
         };
         let footprint = fire.footprint().into();
@@ -470,6 +481,7 @@ impl Mission {
             arm_smc: scenario.arm.smc,
             chassis_smc: scenario.chassis.smc,
             payload_kg,
+            gravity_mps2: scenario.gravity_mps2,
             // The scenario's bounds, so that the chassis gains are checked against what the
             // model-only plant will inject (not the default bounds).
             disturbances: scenario.disturbances.with_seed(scenario.seed),
@@ -526,7 +538,7 @@ impl Mission {
     pub fn model_plant(&self) -> ModelPlant {
         let start = self.stage1.chassis_reference(0.0);
         ModelPlant::new(
-            ArmDynamics::new(&self.model, self.run_config.payload_kg),
+            crate::modelsim::dynamics(&self.model, &self.run_config),
             crate::control::ChassisState {
                 x: start.x,
                 y: start.y,

@@ -54,12 +54,14 @@ pub fn actuated_model(mission: &Mission) -> crate::robot::RobotModel {
 }
 
 /// The scenario's `[plant]` with what the mission sets: the control period, the seed, the
-/// fire's solid parts and the robot's payload.
+/// gravity, the fire's solid parts and the robot's payload.
 pub fn plant_config(mission: &Mission) -> PlantConfig {
     PlantConfig {
         control_period_s: mission.scenario.time.control_period_s,
         obstacles: obstacles(mission),
         seed: mission.scenario.seed,
+        // The controllers' gravity (`gravity_mps2`).
+        gravity_mps2: mission.run_config.gravity_mps2,
         // The robot's payload (`robot.payload_kg`), the one the controllers model: without it
         // Eq. 7's G overshoots the wrist's gravity by the payload's and drives θ4 to its limit.
         payload_kg: mission.run_config.payload_kg,

@@ -34,5 +34,6 @@ pub use error::ModelSimError;
 pub use metrics::{ControlMetrics, PaperFigures, SettleBand, PAPER_20A};
 pub use plant::{Actuation, ModelPlant, Plant, Sensed};
 pub use run::{
-    model_plant, run, run_model_only, stage1_metrics, Controllers, ModelRunConfig, RunLog, Sample,
+    dynamics, model_plant, run, run_model_only, stage1_metrics, Controllers, ModelRunConfig,
+    RunLog, Sample,
 };

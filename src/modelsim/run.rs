@@ -39,6 +39,8 @@ pub struct ModelRunConfig {
     pub settle_band: SettleBand,
     /// Payload at the nozzle, in both the plant and the controller's model (kg).
     pub payload_kg: f64,
+    /// Gravitational acceleration, in both the plant and the controller's model (m/s²).
+    pub gravity_mps2: f64,
     /// The chassis' slip model (track speeds for a twist, sideslip); `None`: a chassis that
     /// does not slip (Eq. 9), whose tracks sit at the URDF's gauge.
     pub slip: Option<SlipModel>,
@@ -59,6 +61,7 @@ impl Default for ModelRunConfig {
             saturate_torque: true,
             settle_band: SettleBand::default(),
             payload_kg: 0.0,
+            gravity_mps2: crate::robot::GRAVITY,
             slip: None,
             twist_loop: TwistLoopGains::default(),
         }
@@ -94,6 +97,13 @@ impl ModelRunConfig {
                 field: "model_only.payload_kg",
                 value: self.payload_kg,
                 expected: "a finite mass ≥ 0 kg",
+            });
+        }
+        if !(self.gravity_mps2 >= 0.0 && self.gravity_mps2.is_finite()) {
+            return Err(ModelSimError::Invalid {
+                field: "model_only.gravity_mps2",
+                value: self.gravity_mps2,
+                expected: "a finite acceleration ≥ 0 m/s²",
             });
         }
         self.disturbances.validate()?;
@@ -199,7 +209,7 @@ impl Controllers {
         Ok(Self {
             arm_smc: ArmSmc::new(config.arm_smc)?,
             chassis_smc: ChassisSmc::new(config.chassis_smc)?,
-            dynamics: ArmDynamics::new(model, config.payload_kg),
+            dynamics: dynamics(model, config),
             twist_loop: TwistLoop::start(&start.chassis, config.twist_loop, &slip),
             slip,
             base: Vector3::from(model.chassis.arm_base),
@@ -350,7 +360,7 @@ pub fn model_plant(
         .arm_reference(model, 0.0)
         .map_err(|source| ModelSimError::Reference { t: 0.0, source })?;
     Ok(ModelPlant::new(
-        ArmDynamics::new(model, config.payload_kg),
+        dynamics(model, config),
         start,
         arm.joint.q - Vector4::from(config.initial_q_error_rad),
         Vector4::zeros(),
@@ -358,6 +368,13 @@ pub fn model_plant(
         config.saturate_torque.then_some(model.limits.tau_max),
         config.substeps,
     ))
+}
+
+/// The arm's model with the run's payload and gravity (the plant's and the controller's).
+pub fn dynamics(model: &RobotModel, config: &ModelRunConfig) -> ArmDynamics {
+    let mut dynamics = ArmDynamics::new(model, config.payload_kg);
+    dynamics.gravity = config.gravity_mps2;
+    dynamics
 }
 
 /// Plans Stage I and runs it in model-only mode (the run's payload is also the one the
@@ -370,6 +387,7 @@ pub fn run_model_only(
 ) -> Result<RunLog, ModelSimError> {
     let stage = Stage1Config {
         payload_kg: config.payload_kg,
+        gravity_mps2: config.gravity_mps2,
         ..*stage
     };
     let plan = Stage1Plan::new(model, footprint, &stage)?;

@@ -64,7 +64,7 @@ pub enum ChassisStart {
 }
 
 /// Everything Stage I's plan needs besides the robot and the fire.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Stage1Config {
     pub chassis: ChassisPathConfig,
@@ -72,6 +72,20 @@ pub struct Stage1Config {
     pub start: ChassisStart,
     /// Point mass at the nozzle for the torque check (kg).
     pub payload_kg: f64,
+    /// Gravitational acceleration for the torque check (m/s²).
+    pub gravity_mps2: f64,
+}
+
+impl Default for Stage1Config {
+    fn default() -> Self {
+        Self {
+            chassis: ChassisPathConfig::default(),
+            pass: PassConfig::default(),
+            start: ChassisStart::default(),
+            payload_kg: 0.0,
+            gravity_mps2: crate::robot::GRAVITY,
+        }
+    }
 }
 
 /// The slowest a plan may be made, as a fraction of the scenario's speeds, before a rate or
@@ -656,7 +670,8 @@ impl Stage1Plan {
 
     /// Samples the arm reference every [`CHECK_STEP_S`] and at every seam.
     fn verify(&self, model: &RobotModel) -> Result<PlanCheck, PlanError> {
-        let dynamics = ArmDynamics::new(model, self.config.payload_kg);
+        let mut dynamics = ArmDynamics::new(model, self.config.payload_kg);
+        dynamics.gravity = self.config.gravity_mps2;
         let base = Vector3::from(model.chassis.arm_base);
         let mut times: Vec<f64> = Vec::new();
         let n = (self.duration() / CHECK_STEP_S).ceil() as usize;

@@ -135,7 +135,9 @@ pub struct PlantConfig {
     pub substeps: u32,
     /// Rapier's constraint-solver iterations per physics step (Rapier's default is 4).
     pub solver_iterations: u32,
-    /// Gravitational acceleration. 9.81 is the value [`crate::robot::ArmDynamics`] uses.
+    /// Gravitational acceleration. 9.81 is [`crate::robot::GRAVITY`], the default of
+    /// [`crate::robot::ArmDynamics`]; a mission sets it from the scenario's `gravity_mps2`,
+    /// the value its controllers use too.
     pub gravity_mps2: f64,
     /// Coulomb friction coefficient between the tracks and the ground. 0.7: rubber track
     /// pads on dry concrete or asphalt (0.6..0.8); wet or painted floors are nearer 0.3..0.5.

@@ -144,7 +144,8 @@ pub fn identify_slip(
         obstacles: Vec::new(),
         ..config.clone()
     };
-    let dynamics = ArmDynamics::new(model, config.payload_kg);
+    let mut dynamics = ArmDynamics::new(model, config.payload_kg);
+    dynamics.gravity = config.gravity_mps2;
     let mut circles = Vec::new();
     for &speed in &SPEEDS_MPS {
         for &radius in &RADII_M {
