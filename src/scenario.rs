@@ -421,7 +421,49 @@ impl Scenario {
                 return Err(e);
             }
         }
+        scenario.check_same_settings(file, text)?;
         Ok(scenario)
+    }
+
+    /// Two keys that say the same thing ([`SAME_SETTING`]) must not disagree: the second,
+    /// when the text sets it, must hold the value the first has (set or by default).
+    fn check_same_settings(&self, file: &Path, text: &str) -> Result<(), ScenarioError> {
+        // Every value, defaults included, as the text would write it.
+        let Ok(values) = toml::Value::try_from(self) else {
+            return Ok(());
+        };
+        let value = |key: &str| {
+            key.split('.')
+                .try_fold(&values, |v, part| v.get(part))
+                .cloned()
+        };
+        for (used, alias) in SAME_SETTING {
+            if key_span(text, alias).is_none() {
+                continue;
+            }
+            let (u, a) = (value(used), value(alias));
+            if u == a {
+                continue;
+            }
+            let show = |v: Option<toml::Value>| v.map_or("nothing".into(), |v| v.to_string());
+            let at = match key_span(text, used) {
+                Some(span) => {
+                    let (p, _) = locate(text, span.start);
+                    format!("set at line {}, column {}", p.line, p.column)
+                }
+                None => "by default".into(),
+            };
+            let message = format!(
+                "{} disagrees with `{used}` = {} ({at}); both say the same thing: set only \
+                 `{used}`",
+                show(a),
+                show(u)
+            );
+            if let Some(e) = Self::error_at_key(file, text, alias, message) {
+                return Err(e);
+            }
+        }
+        Ok(())
     }
 
     /// The URDF path as given, resolved against the scenario file's folder.
@@ -473,6 +515,18 @@ pub const MISSION_SETS_IN_PLANT: [(&str, &str); 5] = [
     ("gravity_mps2", "the scenario's `gravity_mps2`"),
     ("payload_kg", "`robot.payload_kg`"),
     ("obstacles", "the test fire's solid parts (`[fire]`)"),
+];
+
+/// Pairs of keys that say the same thing: the first is the one the mission uses, the second
+/// (a field of a table that other programs share, which the mission overwrites with the
+/// first) is accepted only when it agrees.
+pub const SAME_SETTING: [(&str, &str); 3] = [
+    ("chassis.speed_mps", "chassis.path.speed_mps"),
+    ("arm.nozzle_speed_mps", "arm.pass.speed_mps"),
+    (
+        "plant.track_max_accel_mps2",
+        "chassis.twist_loop.track_accel_mps2",
+    ),
 ];
 
 /// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte

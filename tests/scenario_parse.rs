@@ -104,3 +104,38 @@ fn a_missing_scenario_file_names_it() {
         .to_string()
         .starts_with("scenarios/none.toml: cannot read the scenario"));
 }
+
+/// Two keys that say the same thing (`scenario::SAME_SETTING`): the second is refused when it
+/// disagrees with the first, naming both and where each is set; when it agrees it is accepted.
+#[test]
+fn two_keys_for_one_setting_must_agree() {
+    let path = repo_path("scenarios/class_20a.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let with = |table: &str| format!("{text}\n{table}\n");
+    let speed_at = line_of("speed_mps = 0.88");
+    let e = Scenario::from_text(&path, &with("[chassis.path]\nspeed_mps = 0.5"))
+        .unwrap_err()
+        .to_string();
+    let last = with("").lines().count();
+    assert!(
+        e.contains(&format!(
+            ":{}:1: chassis.path.speed_mps: 0.5 disagrees with `chassis.speed_mps` = 0.88 (set at line {speed_at}, column 1)",
+            last + 1
+        )),
+        "{e}"
+    );
+    let e = Scenario::from_text(&path, &with("[chassis.twist_loop]\ntrack_accel_mps2 = 3.0"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`plant.track_max_accel_mps2` = 4.0 (by default)"),
+        "{e}"
+    );
+    for agreeing in [
+        "[chassis.path]\nspeed_mps = 0.88",
+        "[arm.pass]\nspeed_mps = 1.4",
+        "[plant]\ntrack_max_accel_mps2 = 3.0\n[chassis.twist_loop]\ntrack_accel_mps2 = 3.0",
+    ] {
+        Scenario::from_text(&path, &with(agreeing)).unwrap_or_else(|e| panic!("{agreeing}: {e}"));
+    }
+}

@@ -397,18 +397,8 @@ impl Mission {
             ));
         }
         let defaults = Stage1Config::default();
-        if scenario.chassis.path.speed_mps != defaults.chassis.speed_mps {
-            return Err(invalid(
-                file,
-                "chassis.path.speed_mps: set the chassis speed as chassis.speed_mps",
-            ));
-        }
-        if scenario.arm.pass.speed_mps != defaults.pass.speed_mps {
-            return Err(invalid(
-                file,
-                "arm.pass.speed_mps: set the nozzle speed as arm.nozzle_speed_mps",
-            ));
-        }
+        // `chassis.path.speed_mps` and `arm.pass.speed_mps`, if set, agree with the speeds
+        // used here (`Scenario::parse`, `SAME_SETTING`).
         let payload_kg = scenario.robot.payload_kg.0;
         let mut chassis_path = scenario.chassis.path;
         chassis_path.speed_mps = scenario.chassis.speed_mps.0;
