@@ -564,6 +564,66 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// A check's message (found after parsing) placed where the scenario text sets what it
+    /// is about: at the first key the message names (`plant.substeps`, `camera.width`,
+    /// `arm.smc.lambda[0]`, or a bare top-level key leading the message as `key: …`) that the
+    /// text sets; else, for a key left at its default, at the nearest table of it that the
+    /// text has (`[chassis.smc]`, `[chassis]`). `None` when the message names nothing the
+    /// text holds.
+    pub fn locate_message(file: &Path, text: &str, message: &str) -> Option<ScenarioError> {
+        let named = named_keys(message);
+        let (key, span) = named
+            .iter()
+            .find_map(|k| key_span(text, k).map(|s| (k.clone(), s)))
+            .or_else(|| {
+                named.iter().find_map(|k| {
+                    let mut table = k.as_str();
+                    while let Some((parent, _)) = table.rsplit_once('.') {
+                        table = parent;
+                        if let Some(span) = key_span(text, table) {
+                            return Some((table.to_string(), span));
+                        }
+                    }
+                    None
+                })
+            })?;
+        let (position, _) = locate(text, span.start);
+        // `key: problem` keeps the key in front; a message that names its keys otherwise is
+        // kept whole.
+        let (key, message) = match message.strip_prefix(&format!("{key}: ")) {
+            Some(rest) => (Some(key), rest.to_string()),
+            None => (None, message.to_string()),
+        };
+        Some(ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            at: At(Some(position)),
+            key: KeyPrefix(key),
+            message,
+        })
+    }
+}
+
+/// The scenario keys a message names, in order: dotted words (an index `[i]` dropped), and
+/// the word before a leading `: `.
+fn named_keys(message: &str) -> Vec<String> {
+    let is_key =
+        |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '[' || c == ']';
+    let mut keys: Vec<String> = Vec::new();
+    if let Some((lead, _)) = message.split_once(": ") {
+        if !lead.is_empty() && lead.chars().all(is_key) {
+            keys.push(lead.split('[').next().unwrap_or(lead).to_string());
+        }
+    }
+    for word in message.split(|c: char| !is_key(c)) {
+        let word = word.split('[').next().unwrap_or(word).trim_matches('.');
+        if word.contains('.') && word.starts_with(|c: char| c.is_ascii_alphabetic()) {
+            keys.push(word.to_string());
+        }
+    }
+    keys
+}
+
 /// A path from a scenario, relative to the scenario file's folder unless absolute.
 fn resolve(scenario_file: &Path, given: &Path) -> PathBuf {
     if given.is_absolute() {

@@ -10,8 +10,8 @@ pub enum ControlError {
         expected: &'static str,
     },
     #[error(
-        "chassis.smc.p{index} = {p} is below the disturbance it must dominate ({needed}): \
-         Eq. 11 needs P_i ≥ f_mi"
+        "chassis.smc.p{index} = {p} is below the disturbance it must dominate ({needed}, from \
+         disturbances.chassis_max): Eq. 11 needs P_i ≥ f_mi"
     )]
     DisturbanceBound { index: usize, p: f64, needed: f64 },
 }

@@ -234,24 +234,24 @@ fn in_range(
     }
 }
 
-/// A post-parse error that names a key (`time.hold_s: …`) moved to the line and column
-/// where the scenario text sets that key; unchanged when the text does not set it.
+/// A post-parse error placed at the line and column of what it is about in the scenario
+/// text (see [`Scenario::locate_message`]): the checks of `[time]`, `[plant]`, `[fire]`,
+/// `[camera]`, `[agent]`, the gains, the faults, the plan. Unchanged when the message names
+/// nothing the text holds.
 fn at_key(e: MissionError, text: &str) -> MissionError {
-    let MissionError::Invalid { file, message } = e else {
-        return e;
+    let file = match &e {
+        MissionError::Invalid { file, .. }
+        | MissionError::Fire { file, .. }
+        | MissionError::Plan { file, .. } => file.clone(),
+        MissionError::Scenario(_) | MissionError::Robot(_) => return e,
     };
-    let located = message.split_once(": ").and_then(|(key, rest)| {
-        let dotted = !key.is_empty()
-            && key
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
-        dotted
-            .then(|| Scenario::error_at_key(&file, text, key, rest))
-            .flatten()
-    });
-    match located {
+    let whole = e.to_string();
+    let message = whole
+        .strip_prefix(&format!("{}: ", file.display()))
+        .unwrap_or(&whole);
+    match Scenario::locate_message(&file, text, message) {
         Some(located) => MissionError::Scenario(located),
-        None => MissionError::Invalid { file, message },
+        None => e,
     }
 }
 

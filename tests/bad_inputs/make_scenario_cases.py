@@ -87,7 +87,11 @@ case("dotted_control_period.toml", BASE.replace("seed = 20", "seed = 20\ntime.co
 case("long_fire_period.toml", append("[time]\nfire_period_s = 5.0\n"),
      "at most 1 s", at="fire_period_s = 5.0", field="time.fire_period_s")
 case("fire_period_not_a_multiple.toml", append("[time]\nfire_period_s = 0.0015\n"),
-     "must be a whole multiple", field="time.fire_period_s")
+     "must be a whole multiple", at="fire_period_s = 0.0015", field="time.fire_period_s")
+# The fire period left at its 0.01 s: the key that makes it wrong is the one the text sets.
+case("control_period_not_dividing_fire_period.toml", append("[time]\ncontrol_period_s = 0.003\n"),
+     "time.fire_period_s: 0.01 must be a whole multiple", at="control_period_s = 0.003",
+     field="time.control_period_s")
 case("negative_hold.toml", append("[time]\nhold_s = -180.0\n"),
      "-180 is outside the range [0, 3600] s", at="hold_s = -180.0", field="time.hold_s")
 # The hold is simulated in 0.1 s steps: 1e300 s never ended.
@@ -95,13 +99,13 @@ case("endless_hold.toml", append("[time]\nhold_s = 1e300\n"),
      "1e300 is outside the range [0, 3600] s", at="hold_s = 1e300", field="time.hold_s")
 # Once an allocation sized by it aborted the process.
 case("max_sim_too_long.toml", append("[time]\nmax_sim_s = 1e12\n"), "must be in (0, 3600] s",
-     field="time.max_sim_s")
+     at="max_sim_s = 1e12", field="time.max_sim_s")
 case("nan_speed.toml", edit("speed_mps = 0.88", "speed_mps = nan"),
      "must be a finite number > 0, found NaN", at="speed_mps = |nan", field="chassis.speed_mps")
 case("inf_nozzle_speed.toml", edit("nozzle_speed_mps = 1.4", "nozzle_speed_mps = inf"),
      "must be a finite number > 0, found inf", at="nozzle_speed_mps = |inf", field="arm.nozzle_speed_mps")
 case("nan_spray_range.toml", append("[spray]\nrange_m = nan\n"), "must be a finite number > 0",
-     field="spray.range_m")
+     at="range_m = nan", field="spray.range_m")
 case("negative_payload.toml", edit("payload_kg = 1.5", "payload_kg = -1.5"),
      "must be a finite number ≥ 0, found -1.5", at="payload_kg = |-1.5", field="robot.payload_kg")
 case("negative_seed.toml", edit("seed = 20", "seed = -1"),
@@ -109,7 +113,9 @@ case("negative_seed.toml", edit("seed = 20", "seed = -1"),
 case("seed_too_big.toml", edit("seed = 20", "seed = 18446744073709551616"),
      "expected u64", at="18446744073709551616", field="seed")
 case("zero_camera_width.toml", append("[camera]\nwidth = 0\n"), "an image size in 1..=8192",
-     field="camera.width")
+     at="\n|width = 0", field="camera.width")
+case("wide_camera_fov.toml", append("[camera]\nhfov_rad = 4.0\n"), "a field of view in (0, π) rad",
+     at="hfov_rad = 4.0", field="camera.hfov_rad")
 case("zero_record_rate.toml", append("[record]\nrate_3d_hz = 0.0\n"),
      "0 is outside the range [0.1, 1000] Hz", at="rate_3d_hz = 0.0", field="record.rate_3d_hz")
 case("huge_record_rate.toml", append("[record]\nrate_3d_hz = 1e9\n"),
@@ -118,7 +124,19 @@ case("zero_plot_every.toml", append("[record]\nplot_every = 0\n"),
      "0 is outside the range [1, 10000] control steps", at="plot_every = 0",
      field="record.plot_every")
 case("endless_model_hold.toml", append("[fire.model]\nhold_s = 1e300\n"),
-     "a time in [0, 3600] s", field="fire.model.hold_s")
+     "a time in [0, 3600] s", at="hold_s = 1e300", field="fire.model.hold_s")
+case("agent_cloud_fraction.toml", append("[agent]\ncloud_fraction = 2.0\n"), "a share in [0, 1]",
+     at="cloud_fraction = 2.0", field="agent.cloud_fraction")
+case("zero_effort_scale.toml", append("[faults]\neffort_scale = 0.0\n"), "0 is not in (0, 1]",
+     at="effort_scale = 0.0", field="faults.effort_scale")
+case("negative_fault_noise.toml", append("[faults.sensor_noise]\nq_rad = -0.1\n"),
+     "is not a finite deviation ≥ 0", at="q_rad = -0.1", field="faults.sensor_noise.q_rad")
+case("many_detection_frames.toml", append("[stage2.detect]\nframes = 50\n"), "must be in 1..=20",
+     at="frames = 50", field="stage2.detect.frames")
+# The gains left at their defaults: the bound the text sets is where the fault is.
+case("disturbance_above_gains.toml", append("[disturbances]\nchassis_max = [5.0, 5.0]\n"),
+     "is below the disturbance it must dominate", at="chassis_max = [5.0, 5.0]",
+     field="chassis.smc.p1")
 # One source for each setting: the mission overwrote these in [plant] without a word.
 case("plant_control_period.toml", append("[plant]\ncontrol_period_s = 0.002\n"),
      "the mission sets this from `time.control_period_s`; remove it from [plant]",
@@ -135,9 +153,30 @@ case("plant_obstacles.toml", append("[[plant.obstacles]]\ncenter_m = [0.0, 0.0, 
 case("tiny_disturbance_knot.toml", append("[disturbances]\nknot_s = 1e-9\n"),
      "1e-9 is outside the range [0.001, 10] s", at="knot_s = 1e-9", field="disturbances.knot_s")
 case("zero_plant_substeps.toml", append("[plant]\nsubsteps = 0\n"), "must be in 1..=100",
-     field="plant.substeps")
+     at="substeps = 0", field="plant.substeps")
+case("negative_plant_noise.toml", append("[plant.sensor_noise]\nq_rad = -1.0\n"),
+     "must be a finite number ≥ 0, found -1", at="q_rad = -1.0", field="plant.sensor_noise.q_rad")
+case("negative_ground_friction.toml", append("[plant]\nground_friction = -0.7\n"),
+     "must be a finite number ≥ 0, found -0.7", at="ground_friction = -0.7",
+     field="plant.ground_friction")
 case("negative_arm_gain.toml", append("[arm.smc]\nlambda = [-1.0, 20.0, 20.0, 20.0]\n"),
-     "lambda", field="arm.smc")
+     "arm.smc.lambda[0] = -1", at="lambda = [-1.0", field="arm.smc.lambda")
+# One gravity, for the plants and the controllers.
+case("huge_gravity.toml", edit("seed = 20", "seed = 20\ngravity_mps2 = 98.1"),
+     "98.1 is outside the range [1, 30] m/s²", at="gravity_mps2 = 98.1", field="gravity_mps2")
+case("plant_gravity.toml", append("[plant]\ngravity_mps2 = 3.71\n"),
+     "the mission sets this from the scenario's `gravity_mps2`", at="gravity_mps2 = 3.71",
+     field="plant.gravity_mps2")
+# Two keys that say the same thing and disagree: both named.
+case("path_speed_disagrees.toml", append("[chassis.path]\nspeed_mps = 0.5\n"),
+     "0.5 disagrees with `chassis.speed_mps` = 0.88 (set at line", at="\n|speed_mps = 0.5",
+     field="chassis.path.speed_mps")
+case("pass_speed_disagrees.toml", append("[arm.pass]\nspeed_mps = 2.0\n"),
+     "2.0 disagrees with `arm.nozzle_speed_mps` = 1.4 (set at line", at="\n|speed_mps = 2.0",
+     field="arm.pass.speed_mps")
+case("twist_loop_accel_disagrees.toml", append("[chassis.twist_loop]\ntrack_accel_mps2 = 3.0\n"),
+     "3.0 disagrees with `plant.track_max_accel_mps2` = 4.0 (by default)",
+     at="track_accel_mps2 = 3.0", field="chassis.twist_loop.track_accel_mps2")
 
 # Names that do not exist.
 case("unknown_rating.toml", edit("rating = 20", "rating = 7"),
