@@ -182,6 +182,36 @@ fn variants_the_robot_cannot_do_are_rows_with_their_reason() {
     assert!(!rows[1].contains(",invalid,"), "{}", rows[1]);
 }
 
+/// A finished sweep leaves nothing in the temp folder: not its own folder, not a variant's
+/// URDF or scenario, whether the variant ran or was refused.
+#[test]
+fn a_finished_sweep_leaves_no_temp_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_firetwin"))
+        .args([
+            "sweep", SCENARIO, "--quiet", "--plant", "model", "--jobs", "2",
+        ])
+        // A URDF key (each variant writes its URDF) over a value the loader refuses.
+        .args([
+            "--set",
+            "arm.a2=-0.5:1:2",
+            "--set",
+            "chassis.speed_mps=0.8:0.88:2",
+        ])
+        .env("TMPDIR", tmp.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    ok(&out);
+    let rows = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(rows.matches(",invalid,").count(), 2, "{rows}");
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(left.is_empty(), "left in the temp folder: {left:?}");
+}
+
 #[test]
 fn shards_merged_equal_the_unsharded_sweep_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
