@@ -235,6 +235,10 @@ fn zero() -> NonNegative {
     NonNegative(0.0)
 }
 
+fn standard_gravity() -> f64 {
+    crate::robot::GRAVITY
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -243,6 +247,11 @@ pub struct Scenario {
     #[serde(default)]
     pub description: String,
     pub seed: u64,
+    /// Gravitational acceleration (m/s²), the one value both plants (the Rapier world and
+    /// the model-only plant's Eq. 3) and the controllers' model (Eq. 7's G, the plan's
+    /// torque check) use. Default 9.81, the value Pinocchio and MuJoCo use.
+    #[serde(default = "standard_gravity")]
+    pub gravity_mps2: f64,
     pub extinguisher: Extinguisher,
     pub fire: FireSpec,
     pub robot: RobotSpec,
@@ -412,7 +421,49 @@ impl Scenario {
                 return Err(e);
             }
         }
+        scenario.check_same_settings(file, text)?;
         Ok(scenario)
+    }
+
+    /// Two keys that say the same thing ([`SAME_SETTING`]) must not disagree: the second,
+    /// when the text sets it, must hold the value the first has (set or by default).
+    fn check_same_settings(&self, file: &Path, text: &str) -> Result<(), ScenarioError> {
+        // Every value, defaults included, as the text would write it.
+        let Ok(values) = toml::Value::try_from(self) else {
+            return Ok(());
+        };
+        let value = |key: &str| {
+            key.split('.')
+                .try_fold(&values, |v, part| v.get(part))
+                .cloned()
+        };
+        for (used, alias) in SAME_SETTING {
+            if key_span(text, alias).is_none() {
+                continue;
+            }
+            let (u, a) = (value(used), value(alias));
+            if u == a {
+                continue;
+            }
+            let show = |v: Option<toml::Value>| v.map_or("nothing".into(), |v| v.to_string());
+            let at = match key_span(text, used) {
+                Some(span) => {
+                    let (p, _) = locate(text, span.start);
+                    format!("set at line {}, column {}", p.line, p.column)
+                }
+                None => "by default".into(),
+            };
+            let message = format!(
+                "{} disagrees with `{used}` = {} ({at}); both say the same thing: set only \
+                 `{used}`",
+                show(a),
+                show(u)
+            );
+            if let Some(e) = Self::error_at_key(file, text, alias, message) {
+                return Err(e);
+            }
+        }
+        Ok(())
     }
 
     /// The URDF path as given, resolved against the scenario file's folder.
@@ -458,11 +509,24 @@ impl Scenario {
 }
 
 /// `[plant]` keys that the mission sets itself, and where each comes from.
-pub const MISSION_SETS_IN_PLANT: [(&str, &str); 4] = [
+pub const MISSION_SETS_IN_PLANT: [(&str, &str); 5] = [
     ("control_period_s", "`time.control_period_s`"),
     ("seed", "the scenario's `seed`"),
+    ("gravity_mps2", "the scenario's `gravity_mps2`"),
     ("payload_kg", "`robot.payload_kg`"),
     ("obstacles", "the test fire's solid parts (`[fire]`)"),
+];
+
+/// Pairs of keys that say the same thing: the first is the one the mission uses, the second
+/// (a field of a table that other programs share, which the mission overwrites with the
+/// first) is accepted only when it agrees.
+pub const SAME_SETTING: [(&str, &str); 3] = [
+    ("chassis.speed_mps", "chassis.path.speed_mps"),
+    ("arm.nozzle_speed_mps", "arm.pass.speed_mps"),
+    (
+        "plant.track_max_accel_mps2",
+        "chassis.twist_loop.track_accel_mps2",
+    ),
 ];
 
 /// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte
@@ -498,6 +562,66 @@ impl Scenario {
             message: message.into(),
         })
     }
+}
+
+impl Scenario {
+    /// A check's message (found after parsing) placed where the scenario text sets what it
+    /// is about: at the first key the message names (`plant.substeps`, `camera.width`,
+    /// `arm.smc.lambda[0]`, or a bare top-level key leading the message as `key: …`) that the
+    /// text sets; else, for a key left at its default, at the nearest table of it that the
+    /// text has (`[chassis.smc]`, `[chassis]`). `None` when the message names nothing the
+    /// text holds.
+    pub fn locate_message(file: &Path, text: &str, message: &str) -> Option<ScenarioError> {
+        let named = named_keys(message);
+        let (key, span) = named
+            .iter()
+            .find_map(|k| key_span(text, k).map(|s| (k.clone(), s)))
+            .or_else(|| {
+                named.iter().find_map(|k| {
+                    let mut table = k.as_str();
+                    while let Some((parent, _)) = table.rsplit_once('.') {
+                        table = parent;
+                        if let Some(span) = key_span(text, table) {
+                            return Some((table.to_string(), span));
+                        }
+                    }
+                    None
+                })
+            })?;
+        let (position, _) = locate(text, span.start);
+        // `key: problem` keeps the key in front; a message that names its keys otherwise is
+        // kept whole.
+        let (key, message) = match message.strip_prefix(&format!("{key}: ")) {
+            Some(rest) => (Some(key), rest.to_string()),
+            None => (None, message.to_string()),
+        };
+        Some(ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            at: At(Some(position)),
+            key: KeyPrefix(key),
+            message,
+        })
+    }
+}
+
+/// The scenario keys a message names, in order: dotted words (an index `[i]` dropped), and
+/// the word before a leading `: `.
+fn named_keys(message: &str) -> Vec<String> {
+    let is_key =
+        |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.' || c == '[' || c == ']';
+    let mut keys: Vec<String> = Vec::new();
+    if let Some((lead, _)) = message.split_once(": ") {
+        if !lead.is_empty() && lead.chars().all(is_key) {
+            keys.push(lead.split('[').next().unwrap_or(lead).to_string());
+        }
+    }
+    for word in message.split(|c: char| !is_key(c)) {
+        let word = word.split('[').next().unwrap_or(word).trim_matches('.');
+        if word.contains('.') && word.starts_with(|c: char| c.is_ascii_alphabetic()) {
+            keys.push(word.to_string());
+        }
+    }
+    keys
 }
 
 /// A path from a scenario, relative to the scenario file's folder unless absolute.

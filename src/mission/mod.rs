@@ -26,7 +26,7 @@ use crate::modelsim::{
     Sample, Sensed,
 };
 use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
-use crate::robot::{ArmDynamics, RobotModel};
+use crate::robot::RobotModel;
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
 use aim::{aim_at, nozzle_world};
 use stage2::{plan_stops, SprayStop};
@@ -176,6 +176,9 @@ fn count_by_surface(fire: &TestFire, field: &FireField) -> Vec<(&'static str, us
     tally
 }
 
+/// `gravity_mps2` (m/s²): from the Moon's 1.6 to beyond Jupiter's 24.8; the tracks need
+/// weight to grip, so 0 is not a test ground.
+pub const GRAVITY_MPS2: (f64, f64) = (1.0, 30.0);
 /// Upper bound of `time.max_sim_s` (s).
 pub const MAX_SIM_S: f64 = 3600.0;
 
@@ -235,24 +238,24 @@ fn in_range(
     }
 }
 
-/// A post-parse error that names a key (`time.hold_s: …`) moved to the line and column
-/// where the scenario text sets that key; unchanged when the text does not set it.
+/// A post-parse error placed at the line and column of what it is about in the scenario
+/// text (see [`Scenario::locate_message`]): the checks of `[time]`, `[plant]`, `[fire]`,
+/// `[camera]`, `[agent]`, the gains, the faults, the plan. Unchanged when the message names
+/// nothing the text holds.
 fn at_key(e: MissionError, text: &str) -> MissionError {
-    let MissionError::Invalid { file, message } = e else {
-        return e;
+    let file = match &e {
+        MissionError::Invalid { file, .. }
+        | MissionError::Fire { file, .. }
+        | MissionError::Plan { file, .. } => file.clone(),
+        MissionError::Scenario(_) | MissionError::Robot(_) => return e,
     };
-    let located = message.split_once(": ").and_then(|(key, rest)| {
-        let dotted = !key.is_empty()
-            && key
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
-        dotted
-            .then(|| Scenario::error_at_key(&file, text, key, rest))
-            .flatten()
-    });
-    match located {
+    let whole = e.to_string();
+    let message = whole
+        .strip_prefix(&format!("{}: ", file.display()))
+        .unwrap_or(&whole);
+    match Scenario::locate_message(&file, text, message) {
         Some(located) => MissionError::Scenario(located),
-        None => MissionError::Invalid { file, message },
+        None => e,
     }
 }
 
@@ -296,6 +299,13 @@ impl Mission {
             }
             other => invalid(file, format!("plant: {other}")),
         })?;
+        in_range(
+            file,
+            "gravity_mps2",
+            scenario.gravity_mps2,
+            GRAVITY_MPS2,
+            "m/s²",
+        )?;
         let t = &scenario.time;
         in_range(
             file,
@@ -392,18 +402,8 @@ impl Mission {
             ));
         }
         let defaults = Stage1Config::default();
-        if scenario.chassis.path.speed_mps != defaults.chassis.speed_mps {
-            return Err(invalid(
-                file,
-                "chassis.path.speed_mps: set the chassis speed as chassis.speed_mps",
-            ));
-        }
-        if scenario.arm.pass.speed_mps != defaults.pass.speed_mps {
-            return Err(invalid(
-                file,
-                "arm.pass.speed_mps: set the nozzle speed as arm.nozzle_speed_mps",
-            ));
-        }
+        // `chassis.path.speed_mps` and `arm.pass.speed_mps`, if set, agree with the speeds
+        // used here (`Scenario::parse`, `SAME_SETTING`).
         let payload_kg = scenario.robot.payload_kg.0;
         let mut chassis_path = scenario.chassis.path;
         chassis_path.speed_mps = scenario.chassis.speed_mps.0;
@@ -413,6 +413,7 @@ impl Mission {
             chassis: chassis_path,
             pass,
             payload_kg,
+            gravity_mps2: scenario.gravity_mps2,
             ..defaults
         };
         let footprint = fire.footprint().into();
@@ -475,6 +476,7 @@ impl Mission {
             arm_smc: scenario.arm.smc,
             chassis_smc: scenario.chassis.smc,
             payload_kg,
+            gravity_mps2: scenario.gravity_mps2,
             // The scenario's bounds, so that the chassis gains are checked against what the
             // model-only plant will inject (not the default bounds).
             disturbances: scenario.disturbances.with_seed(scenario.seed),
@@ -531,7 +533,7 @@ impl Mission {
     pub fn model_plant(&self) -> ModelPlant {
         let start = self.stage1.chassis_reference(0.0);
         ModelPlant::new(
-            ArmDynamics::new(&self.model, self.run_config.payload_kg),
+            crate::modelsim::dynamics(&self.model, &self.run_config),
             crate::control::ChassisState {
                 x: start.x,
                 y: start.y,
