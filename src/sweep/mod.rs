@@ -65,12 +65,12 @@ fn lookup<'a>(value: &'a toml::Value, path: &[String]) -> Option<&'a toml::Value
     path.iter().try_fold(value, |v, part| v.get(part.as_str()))
 }
 
-/// A checked sweep, ready to run any share of its variants.
-pub struct Sweep {
-    pub definition: Definition,
-    grid: Grid,
-    targets: Vec<Target>,
+/// The user's scenario and robot, read and checked once: what every variant starts from.
+/// `sweep` and `rate` both run their variants through it.
+pub struct Base {
     template: ScenarioTemplate,
+    /// The user's scenario, parsed.
+    pub scenario: Scenario,
     /// The user's scenario with every default filled in: the kind of each value.
     defaults: Option<toml::Value>,
     urdf_text: String,
@@ -79,18 +79,30 @@ pub struct Sweep {
     /// The scenario's slip model, absolute (the variants are written elsewhere).
     slip_abs: Option<PathBuf>,
     /// The user's files as messages should name them.
-    scenario_name: String,
+    pub scenario_name: String,
     urdf_name: String,
+    /// FNV-1a (64 bit) of the scenario's, the URDF's and the slip model's bytes, in hex.
+    pub inputs_fnv1a: String,
+    pub plant: PlantKind,
 }
 
-impl Sweep {
-    /// Parses the axes and checks everything that can be checked before running.
-    pub fn new(scenario: &Path, sets: &[String], plant: PlantKind) -> Result<Self, SweepError> {
-        let axes = sets
-            .iter()
-            .map(|s| Axis::parse(s))
-            .collect::<Result<Vec<_>, _>>()?;
-        let grid = Grid::new(axes)?;
+/// What became of one variant.
+pub enum Outcome {
+    /// The variant could not be run; the reason names the user's files, not the variant's.
+    Refused {
+        reason: String,
+        /// The variant arm's shoulder-to-wrist span, when its URDF loads (m).
+        reach: Option<(f64, f64)>,
+    },
+    Ran {
+        report: Box<Report>,
+        reach: (f64, f64),
+    },
+}
+
+impl Base {
+    /// Reads the scenario, its URDF and slip model; an error here is the user's input.
+    pub fn load(scenario: &Path, plant: PlantKind) -> Result<Self, SweepError> {
         let text = std::fs::read_to_string(scenario).map_err(io_err(scenario))?;
         let base = Scenario::from_text(scenario, &text)?;
         let urdf = base.urdf_path(scenario);
@@ -109,13 +121,144 @@ impl Sweep {
         };
         let template = ScenarioTemplate::parse(&text)
             .map_err(|problem| SweepError::Usage(format!("{}: {problem}", scenario.display())))?;
-        let definition = Definition {
-            firetwin: env!("CARGO_PKG_VERSION").to_string(),
-            scenario: scenario.display().to_string(),
+        Ok(Self {
+            template,
+            defaults: toml::Value::try_from(&base).ok(),
+            scenario: base,
             inputs_fnv1a: format!(
                 "{:016x}",
                 fnv1a(&[text.as_bytes(), urdf_text.as_bytes(), &slip_bytes])
             ),
+            urdf_text,
+            urdf_abs,
+            slip_abs,
+            scenario_name: scenario.display().to_string(),
+            urdf_name: urdf.display().to_string(),
+            plant,
+        })
+    }
+
+    /// The user's URDF, absolute.
+    pub fn urdf(&self) -> &Path {
+        &self.urdf_abs
+    }
+
+    /// Runs `f` on each item on `jobs` threads, each with a fresh directory of its own for its
+    /// files (removed after it, and all of them on SIGINT or SIGTERM); results come back in
+    /// the order of `items`, whatever the number of jobs. `progress` counts the items done.
+    pub fn run_each<T: Sync, R: Send>(
+        &self,
+        items: &[T],
+        jobs: usize,
+        progress: &ProgressBar,
+        f: impl Fn(&T, &Path) -> Result<R, SweepError> + Sync,
+    ) -> Result<Vec<R>, SweepError> {
+        // Created and registered as one step: a signal removes it (see `interrupt`).
+        let dir = crate::interrupt::locked(|cleanup| {
+            let dir = tempfile::Builder::new()
+                .prefix("firetwin-sweep-")
+                .tempdir()
+                .map_err(io_err(&std::env::temp_dir()))?;
+            cleanup.remove_on_signal(dir.path());
+            Ok::<_, SweepError>(dir)
+        })?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| SweepError::Usage(format!("--jobs {jobs}: {e}")))?;
+        let results = pool.install(|| {
+            items
+                .par_iter()
+                .enumerate()
+                .map(|(i, item)| {
+                    let sub = dir.path().join(format!("v{i}"));
+                    std::fs::create_dir(&sub).map_err(io_err(&sub))?;
+                    let result = f(item, &sub);
+                    let _ = std::fs::remove_dir_all(&sub);
+                    progress.inc(1);
+                    result
+                })
+                .collect()
+        });
+        crate::interrupt::locked(|cleanup| {
+            cleanup.forget(dir.path());
+            drop(dir);
+        });
+        results
+    }
+
+    /// Writes the scenario with `values` set into `dir` (naming `urdf` as its robot), checks
+    /// it as `firetwin run` would, and runs its mission on the plant.
+    pub fn run_variant(
+        &self,
+        dir: &Path,
+        urdf: &Path,
+        values: &[(&[String], toml_edit::Value)],
+    ) -> Result<Outcome, SweepError> {
+        let scenario = dir.join("scenario.toml");
+        match self
+            .template
+            .render_values(values, urdf, self.slip_abs.as_deref())
+        {
+            Ok(text) => std::fs::write(&scenario, text).map_err(io_err(&scenario))?,
+            Err(reason) => {
+                return Ok(Outcome::Refused {
+                    reason,
+                    reach: None,
+                })
+            }
+        }
+        let reach = RobotModel::load(urdf).ok().map(|m| m.reach());
+        // Name the user's files, not the temporary ones: results must not depend on where
+        // the variant was written.
+        let users = |e: String| {
+            e.replace(&scenario.display().to_string(), &self.scenario_name)
+                .replace(&urdf.display().to_string(), &self.urdf_name)
+        };
+        Ok(match Mission::prepare(&scenario) {
+            Err(e) => Outcome::Refused {
+                reason: users(e.to_string()),
+                reach,
+            },
+            Ok(mission) => match MissionPlant::build(&mission, self.plant) {
+                Err(e) => Outcome::Refused {
+                    reason: users(e.to_string()),
+                    reach,
+                },
+                Ok(mut plant) => {
+                    let outcome = plant.run(&mission, &mut Quiet);
+                    let report = Report::new(&mission, &outcome, plant.kind().label(), 0.0);
+                    Outcome::Ran {
+                        report: Box::new(report),
+                        reach: mission.model.reach(),
+                    }
+                }
+            },
+        })
+    }
+}
+
+/// A checked sweep, ready to run any share of its variants.
+pub struct Sweep {
+    pub definition: Definition,
+    grid: Grid,
+    targets: Vec<Target>,
+    base: Base,
+}
+
+impl Sweep {
+    /// Parses the axes and checks everything that can be checked before running.
+    pub fn new(scenario: &Path, sets: &[String], plant: PlantKind) -> Result<Self, SweepError> {
+        let axes = sets
+            .iter()
+            .map(|s| Axis::parse(s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let grid = Grid::new(axes)?;
+        let base = Base::load(scenario, plant)?;
+        let definition = Definition {
+            firetwin: env!("CARGO_PKG_VERSION").to_string(),
+            scenario: scenario.display().to_string(),
+            inputs_fnv1a: base.inputs_fnv1a.clone(),
             axes: grid.axes.clone(),
             variants: grid.count(),
             plant,
@@ -124,13 +267,7 @@ impl Sweep {
             definition,
             targets: grid.axes.iter().map(Axis::target).collect(),
             grid,
-            template,
-            defaults: toml::Value::try_from(&base).ok(),
-            urdf_text,
-            urdf_abs,
-            slip_abs,
-            scenario_name: scenario.display().to_string(),
-            urdf_name: urdf.display().to_string(),
+            base,
         };
         for (axis, target) in sweep.grid.axes.iter().zip(&sweep.targets) {
             sweep.check_axis(axis, target)?;
@@ -151,10 +288,11 @@ impl Sweep {
         };
         match target {
             Target::Urdf(key) => {
-                urdf_variant::write_variant(&self.urdf_text, &[(key, axis.from)]).map_err(bad)?;
+                urdf_variant::write_variant(&self.base.urdf_text, &[(key, axis.from)])
+                    .map_err(bad)?;
             }
             Target::Scenario(path) => {
-                match self.defaults.as_ref().and_then(|d| lookup(d, path)) {
+                match self.base.defaults.as_ref().and_then(|d| lookup(d, path)) {
                     Some(toml::Value::Float(_)) | None => {}
                     Some(toml::Value::Integer(_)) => {
                         if let Some(v) = axis.values().into_iter().find(|v| v.fract() != 0.0) {
@@ -176,10 +314,15 @@ impl Sweep {
                 // or not in the schema: the parser tells which.
                 for v in axis.values() {
                     let text = self
+                        .base
                         .template
-                        .render(&[(path, v)], &self.urdf_abs, self.slip_abs.as_deref())
+                        .render(
+                            &[(path, v)],
+                            &self.base.urdf_abs,
+                            self.base.slip_abs.as_deref(),
+                        )
                         .map_err(bad)?;
-                    let name = Path::new(&self.scenario_name);
+                    let name = Path::new(&self.base.scenario_name);
                     if let Err(ScenarioError::Invalid { message, .. }) =
                         Scenario::from_text(name, &text)
                     {
@@ -202,98 +345,35 @@ impl Sweep {
         jobs: usize,
         progress: &ProgressBar,
     ) -> Result<Vec<Row>, SweepError> {
-        // Created and registered as one step: a signal removes it (see `interrupt`).
-        let dir = crate::interrupt::locked(|cleanup| {
-            let dir = tempfile::Builder::new()
-                .prefix("firetwin-sweep-")
-                .tempdir()
-                .map_err(io_err(&std::env::temp_dir()))?;
-            cleanup.remove_on_signal(dir.path());
-            Ok::<_, SweepError>(dir)
-        })?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs)
-            .build()
-            .map_err(|e| SweepError::Usage(format!("--jobs {jobs}: {e}")))?;
-        let rows = pool.install(|| {
-            variants
-                .par_iter()
-                .map(|&index| {
-                    let row = self.variant(index, dir.path());
-                    progress.inc(1);
-                    row
-                })
-                .collect()
-        });
-        crate::interrupt::locked(|cleanup| {
-            cleanup.forget(dir.path());
-            drop(dir);
-        });
-        rows
+        self.base.run_each(variants, jobs, progress, |&index, dir| {
+            self.variant(index, dir)
+        })
     }
 
-    /// Writes variant `index`'s files under `root`, runs it, and removes them.
-    fn variant(&self, index: usize, root: &Path) -> Result<Row, SweepError> {
-        let dir = root.join(format!("v{index}"));
-        std::fs::create_dir(&dir).map_err(io_err(&dir))?;
-        let row = self.variant_in(index, &dir);
-        let _ = std::fs::remove_dir_all(&dir);
-        row
-    }
-
-    fn variant_in(&self, index: usize, dir: &Path) -> Result<Row, SweepError> {
+    /// Writes variant `index`'s files into `dir` and runs it.
+    fn variant(&self, index: usize, dir: &Path) -> Result<Row, SweepError> {
         let values = self.grid.values_at(index);
         let mut urdf_changes: Vec<(&UrdfKey, f64)> = Vec::new();
-        let mut scenario_values: Vec<(&[String], f64)> = Vec::new();
+        let mut scenario_values: Vec<(&[String], toml_edit::Value)> = Vec::new();
         for (target, &v) in self.targets.iter().zip(&values) {
             match target {
                 Target::Urdf(key) => urdf_changes.push((key, v)),
-                Target::Scenario(path) => scenario_values.push((path, v)),
+                Target::Scenario(path) => scenario_values.push((path, scenario_variant::number(v))),
             }
         }
         let urdf = if urdf_changes.is_empty() {
-            self.urdf_abs.clone()
+            self.base.urdf_abs.clone()
         } else {
             let file = dir.join("robot.urdf");
-            match urdf_variant::write_variant(&self.urdf_text, &urdf_changes) {
+            match urdf_variant::write_variant(&self.base.urdf_text, &urdf_changes) {
                 Ok(text) => std::fs::write(&file, text).map_err(io_err(&file))?,
                 Err(reason) => return Ok(Row::invalid(index, values, reason, None)),
             }
             file
         };
-        let scenario = dir.join("scenario.toml");
-        match self
-            .template
-            .render(&scenario_values, &urdf, self.slip_abs.as_deref())
-        {
-            Ok(text) => std::fs::write(&scenario, text).map_err(io_err(&scenario))?,
-            Err(reason) => return Ok(Row::invalid(index, values, reason, None)),
-        }
-        let reach = RobotModel::load(&urdf).ok().map(|m| m.reach());
-        Ok(match Mission::prepare(&scenario) {
-            Err(e) => {
-                // Name the user's files, not the temporary ones: rows must not depend on
-                // where the variant was written.
-                let reason = e
-                    .to_string()
-                    .replace(&scenario.display().to_string(), &self.scenario_name)
-                    .replace(&urdf.display().to_string(), &self.urdf_name);
-                Row::invalid(index, values, reason, reach)
-            }
-            Ok(mission) => match MissionPlant::build(&mission, self.definition.plant) {
-                Err(e) => Row::invalid(
-                    index,
-                    values,
-                    e.to_string()
-                        .replace(&scenario.display().to_string(), &self.scenario_name),
-                    reach,
-                ),
-                Ok(mut plant) => {
-                    let outcome = plant.run(&mission, &mut Quiet);
-                    let report = Report::new(&mission, &outcome, plant.kind().label(), 0.0);
-                    Row::ran(index, values, &report, mission.model.reach())
-                }
-            },
+        Ok(match self.base.run_variant(dir, &urdf, &scenario_values)? {
+            Outcome::Refused { reason, reach } => Row::invalid(index, values, reason, reach),
+            Outcome::Ran { report, reach } => Row::ran(index, values, &report, reach),
         })
     }
 }

@@ -27,9 +27,21 @@ impl ScenarioTemplate {
         urdf: &Path,
         slip: Option<&Path>,
     ) -> Result<String, String> {
+        let values: Vec<(&[String], Value)> = values.iter().map(|&(p, v)| (p, number(v))).collect();
+        self.render_values(&values, urdf, slip)
+    }
+
+    /// [`Self::render`] with any TOML values (a string such as `fire.class`, not only
+    /// numbers).
+    pub fn render_values(
+        &self,
+        values: &[(&[String], Value)],
+        urdf: &Path,
+        slip: Option<&Path>,
+    ) -> Result<String, String> {
         let mut doc = self.doc.clone();
         for (path, v) in values {
-            set(&mut doc, path, number(*v))?;
+            set(&mut doc, path, v.clone())?;
         }
         set_robot_path(&mut doc, "urdf", urdf)?;
         if let Some(slip) = slip {
@@ -49,7 +61,7 @@ fn set_robot_path(doc: &mut DocumentMut, key: &str, path: &Path) -> Result<(), S
 
 /// Whole numbers are written as TOML integers: serde reads an integer into an f64 field, but
 /// not a float into an integer one (`fire.rating`, `seed`).
-fn number(v: f64) -> Value {
+pub fn number(v: f64) -> Value {
     if v.fract() == 0.0 && v.abs() < 2f64.powi(53) {
         Value::from(v as i64)
     } else {

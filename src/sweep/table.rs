@@ -227,7 +227,7 @@ impl SweepFile {
 }
 
 /// One RFC 4180 line: cells with a comma, quote or line break are quoted.
-fn csv_line(cells: &[String]) -> String {
+pub fn csv_line(cells: &[String]) -> String {
     let quoted: Vec<String> = cells
         .iter()
         .map(|c| {
