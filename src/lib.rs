@@ -16,6 +16,7 @@ pub mod interrupt;
 pub mod mission;
 pub mod modelsim;
 pub mod plan;
+pub mod rate;
 pub mod record;
 pub mod report;
 pub mod robot;

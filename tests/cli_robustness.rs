@@ -341,3 +341,54 @@ fn sigterm_stops_a_sweep_and_removes_its_files() {
 fn sigint_stops_a_sweep_and_removes_its_files() {
     stop_a_sweep("INT", 130);
 }
+
+fn stop_a_rate(sig: &str, code: i32) {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    // Both ladders on the model-only plant one rung at a time: several seconds.
+    let mut child = firetwin_cmd()
+        .env("TMPDIR", tmp.path())
+        .args([
+            "rate",
+            repo_path("scenarios/class_20a.toml").to_str().unwrap(),
+            "--class",
+            "both",
+            "--plant",
+            "model",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--out",
+        ])
+        .arg(out.path().join("ladder.json"))
+        .arg("--out")
+        .arg(out.path().join("ladder.csv"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, "the ladder's temporary directory", || {
+        !sweep_dirs(tmp.path()).is_empty()
+    });
+    interrupt_mid_run(&mut child, Duration::from_millis(500), sig, code, "rate");
+    assert!(
+        sweep_dirs(tmp.path()).is_empty(),
+        "left behind: {:?}",
+        sweep_dirs(tmp.path())
+    );
+    assert!(
+        files_in(out.path()).is_empty(),
+        "left behind: {:?}",
+        files_in(out.path())
+    );
+}
+
+#[test]
+fn sigterm_stops_a_rating_ladder_and_removes_its_files() {
+    stop_a_rate("TERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_rating_ladder_and_removes_its_files() {
+    stop_a_rate("INT", 130);
+}

@@ -5,6 +5,7 @@ mod check;
 mod dynamics;
 mod identify;
 mod inspect;
+mod rate;
 pub mod run;
 mod sweep;
 
@@ -40,6 +41,8 @@ pub enum Command {
     SweepMerge(sweep::MergeArgs),
     /// Scenario regression: run every scenario with a NAME.expect.toml and compare.
     Check(check::Args),
+    /// The standard's rating ladder for the scenario's extinguisher ("27A 89B").
+    Rate(rate::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
     IdentifySlip(identify::Args),
 }
@@ -57,6 +60,8 @@ pub enum CliError {
     Check(#[from] crate::check::CheckError),
     #[error(transparent)]
     Sweep(#[from] crate::sweep::SweepError),
+    #[error(transparent)]
+    Rate(#[from] crate::rate::RateError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
     #[error("cannot write to stdout: {0}")]
@@ -77,6 +82,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Sweep(args) => sweep::run(&args),
         Command::SweepMerge(args) => sweep::merge(&args),
         Command::Check(args) => check::run(&args),
+        Command::Rate(args) => rate::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
     }
 }

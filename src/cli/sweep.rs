@@ -84,12 +84,12 @@ pub struct MergeArgs {
 }
 
 #[derive(Debug, Clone, Copy)]
-enum Format {
+pub(super) enum Format {
     Json,
     Csv,
 }
 
-fn formats(outs: &[PathBuf]) -> Result<Vec<(PathBuf, Format)>, CliError> {
+pub(super) fn formats(outs: &[PathBuf]) -> Result<Vec<(PathBuf, Format)>, CliError> {
     outs.iter()
         .map(|file| {
             let format = match file.extension().and_then(|e| e.to_str()) {

@@ -1,0 +1,113 @@
+//! `firetwin rate [SCENARIO] [--class A|B|both] [--ratings N,…] [--plant P] [--jobs N]
+//! [--out FILE …] [--quiet]`
+//!
+//! Exit code 0 once the ladder ran, whatever its verdicts (they are the result), 2 on bad
+//! input: the scenario (parse error, unknown field, a value `run` refuses whatever the fire),
+//! `--ratings`, `--jobs` or `--out`, before anything runs and with no output file.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::sweep::{formats, Format};
+use super::CliError;
+use crate::fire::FireClass;
+use crate::rate::{ladder, Rate, RungVerdict};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClassChoice {
+    #[value(name = "A", alias = "a")]
+    A,
+    #[value(name = "B", alias = "b")]
+    B,
+    Both,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scenario whose extinguisher, robot and settings every rung uses; only `[fire] class`
+    /// and `rating` change (default: scenarios/class_20a.toml)
+    pub scenario: Option<PathBuf>,
+    /// Which ladder: the class A cribs, the class B trays, or both (default: the scenario's
+    /// own fire class)
+    #[arg(long, value_enum)]
+    pub class: Option<ClassChoice>,
+    /// Only these ratings of the ladder, e.g. `13,20,27` (each a library rating of a chosen
+    /// class; default: every rating of the library — A: 5 8 13 20 21 27 34 43 55 70 89 113
+    /// 144, B: 8 13 21 34 55 70 89 113 144 183 233 377)
+    #[arg(long, value_name = "N,…", value_delimiter = ',')]
+    pub ratings: Option<Vec<u32>>,
+    /// Rungs run at the same time (default: one per core)
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Write the table to FILE: `.json` (with the ratings and the definition) or `.csv`;
+    /// repeat for both
+    #[arg(long, value_name = "FILE")]
+    pub out: Vec<PathBuf>,
+    /// No progress bar and no closing line on stderr
+    #[arg(long)]
+    pub quiet: bool,
+    /// Which plant the rungs run on (`model`: the paper's equations, for fast design loops)
+    #[arg(long, value_enum, default_value = "physics")]
+    pub plant: crate::mission::physics::PlantKind,
+}
+
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let outs = formats(&args.out)?;
+    let jobs = super::jobs(args.jobs)?;
+    let path = super::run::scenario_path(args.scenario.as_deref());
+    let classes = match args.class {
+        Some(ClassChoice::A) => vec![FireClass::A],
+        Some(ClassChoice::B) => vec![FireClass::B],
+        Some(ClassChoice::Both) => vec![FireClass::A, FireClass::B],
+        // Without --class the scenario's own fire class chooses the ladder.
+        None => vec![
+            crate::scenario::Scenario::load(&path)
+                .map_err(crate::sweep::SweepError::from)?
+                .fire
+                .class,
+        ],
+    };
+    let rungs =
+        ladder(&classes, args.ratings.as_deref()).map_err(|problem| CliError::BadArgument {
+            flag: "--ratings",
+            problem,
+        })?;
+    let rate = Rate::new(&path, rungs, args.plant)?;
+    let progress = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(rate.rungs.len() as u64).with_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} rungs, eta {eta}",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        )
+    };
+    let started = Instant::now();
+    let result = rate.run(jobs, &progress)?;
+    progress.finish_and_clear();
+    if !args.quiet {
+        let count = |v: RungVerdict| result.rows.iter().filter(|r| r.verdict == v).count();
+        eprintln!(
+            "firetwin: rate: {} rungs ({} pass, {} fail, {} refused) in {:.2} s with {jobs} job(s)",
+            result.rows.len(),
+            count(RungVerdict::Pass),
+            count(RungVerdict::Fail),
+            count(RungVerdict::Refused),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    for (file, format) in &outs {
+        let text = match format {
+            Format::Json => result.to_json(),
+            Format::Csv => result.to_csv(),
+        };
+        super::run::write_atomically(file, &text)?;
+    }
+    super::emit(&result.text())?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,363 @@
+//! `firetwin rate`: the rating ladder as a test engineer uses it. On the model-only plant
+//! with a few rungs (`--ratings`), so that it stays quick; the missions' results are not
+//! pinned here (the planner evolves), only their agreement with `firetwin run`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{firetwin, repo_path};
+use firetwin::fire::{FireClass, RatingSource};
+use firetwin::rate::{rating_text, ClassRating, Inversion, RungRow, RungVerdict};
+use serde_json::Value;
+
+const SCENARIO: &str = "scenarios/class_20a.toml";
+
+fn rate(args: &[&str]) -> std::process::Output {
+    let mut all = vec!["rate", SCENARIO, "--quiet", "--plant", "model"];
+    all.extend_from_slice(args);
+    firetwin(&all)
+}
+
+fn ok(out: &std::process::Output) {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn json(file: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// `scenarios/class_20a.toml` with only `[fire]` changed, written into `dir` with its robot
+/// files named absolutely: what a user does to run one fire of the ladder.
+fn single_fire_scenario(dir: &Path, class: &str, rating: u32) -> PathBuf {
+    let text = std::fs::read_to_string(repo_path(SCENARIO)).unwrap();
+    let urdf = repo_path("urdf/fire_manipulator.urdf");
+    let slip = repo_path("urdf/fire_manipulator.slip.toml");
+    let changed = text
+        .replace("class = \"A\"", &format!("class = \"{class}\""))
+        .replace("rating = 20", &format!("rating = {rating}"))
+        .replace(
+            "\"../urdf/fire_manipulator.urdf\"",
+            &format!("{:?}", s(&urdf)),
+        )
+        .replace(
+            "\"../urdf/fire_manipulator.slip.toml\"",
+            &format!("{:?}", s(&slip)),
+        );
+    assert_ne!(changed, text);
+    let file = dir.join(format!("{rating}{class}.toml"));
+    std::fs::write(&file, changed).unwrap();
+    file
+}
+
+#[test]
+fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ladder.json");
+    // 5A is refused by today's planner, 13A and 20A pass, 55A fails (model-only plant).
+    ok(&rate(&[
+        "--ratings",
+        "5,13,20,55",
+        "--jobs",
+        "2",
+        "--out",
+        s(&out),
+    ]));
+    let result = json(&out);
+    let rows = result["rows"].as_array().unwrap();
+    let fires: Vec<&str> = rows.iter().map(|r| r["fire"].as_str().unwrap()).collect();
+    assert_eq!(fires, ["5A", "13A", "20A", "55A"]);
+    let mut verdicts = Vec::new();
+    for row in rows {
+        let rating = row["rating"].as_u64().unwrap() as u32;
+        let scenario = single_fire_scenario(dir.path(), "A", rating);
+        let report = dir.path().join(format!("{rating}A.json"));
+        let run = firetwin(&[
+            "run",
+            s(&scenario),
+            "--quiet",
+            "--plant",
+            "model",
+            "--report",
+            s(&report),
+        ]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        let verdict = row["verdict"].as_str().unwrap();
+        verdicts.push(verdict.to_string());
+        match verdict {
+            "refused" => {
+                assert_eq!(run.status.code(), Some(2), "{rating}A: {stderr}");
+                let reason = row["reason"].as_str().unwrap();
+                assert!(!reason.is_empty());
+                assert!(
+                    stderr.contains(reason),
+                    "{rating}A: {reason:?} not in {stderr}"
+                );
+                assert!(row["total_s"].is_null());
+            }
+            _ => {
+                let r = json(&report);
+                assert_eq!(r["verdict"].as_str().unwrap(), verdict, "{rating}A");
+                assert_eq!(
+                    run.status.code(),
+                    Some(if verdict == "pass" { 0 } else { 1 })
+                );
+                assert_eq!(row["reason"], r["reason"], "{rating}A");
+                assert_eq!(row["total_s"], r["timing_s"]["total"], "{rating}A");
+                assert_eq!(row["stage1_s"], r["timing_s"]["stage1"], "{rating}A");
+                assert_eq!(row["agent_used_kg"], r["agent"]["used_kg"], "{rating}A");
+                assert_eq!(
+                    row["burning_cells"], r["flames"]["burning_cells"],
+                    "{rating}A"
+                );
+            }
+        }
+    }
+    // The relations the agreement is about: a refusal, a pass and a fail are all in the set.
+    for v in ["refused", "pass", "fail"] {
+        assert!(verdicts.iter().any(|x| x == v), "no {v} in {verdicts:?}");
+    }
+    // The highest pass, and no inversion: 55A fails above the passes.
+    assert_eq!(result["rating"], "20A");
+    assert_eq!(result["classes"][0]["highest_passed"], 20);
+    assert_eq!(result["classes"][0]["non_monotone"], serde_json::json!([]));
+    assert_eq!(result["classes"][0]["refused"], serde_json::json!([5]));
+}
+
+#[test]
+fn the_output_is_the_same_with_one_job_or_two() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut texts = Vec::new();
+    for jobs in ["1", "2"] {
+        let json = dir.path().join(format!("jobs{jobs}.json"));
+        let csv = dir.path().join(format!("jobs{jobs}.csv"));
+        let out = rate(&[
+            "--class",
+            "both",
+            "--ratings",
+            "8,13,21",
+            "--jobs",
+            jobs,
+            "--out",
+            s(&json),
+            "--out",
+            s(&csv),
+        ]);
+        ok(&out);
+        texts.push((
+            std::fs::read(&json).unwrap(),
+            std::fs::read(&csv).unwrap(),
+            out.stdout,
+        ));
+    }
+    assert!(texts[0] == texts[1], "--jobs 1 and --jobs 2 differ");
+    // The ladder's order: class A ascending, then class B.
+    let fires: Vec<String> = json(&dir.path().join("jobs2.json"))["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["fire"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(fires, ["8A", "13A", "21A", "8B", "13B", "21B"]);
+}
+
+#[test]
+fn csv_and_json_hold_the_same_rows_and_stdout_the_rating() {
+    let dir = tempfile::tempdir().unwrap();
+    let json_file = dir.path().join("r.json");
+    let csv_file = dir.path().join("r.csv");
+    let out = rate(&[
+        "--ratings",
+        "8,20",
+        "--out",
+        s(&json_file),
+        "--out",
+        s(&csv_file),
+    ]);
+    ok(&out);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let result = json(&json_file);
+    assert!(
+        stdout.contains(&format!("rating: {}\n", result["rating"].as_str().unwrap())),
+        "{stdout}"
+    );
+    for row in result["rows"].as_array().unwrap() {
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with(&format!("{} ", row["fire"].as_str().unwrap())))
+            .unwrap_or_else(|| panic!("no line for {} in {stdout}", row["fire"]));
+        assert!(line.contains(row["verdict"].as_str().unwrap()), "{line}");
+    }
+    // Python's csv module reads the CSV back; every cell equals the JSON's.
+    let script = r#"
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+ref = json.load(open(sys.argv[2]))["rows"]
+assert len(rows) == len(ref), (len(rows), len(ref))
+for got, want in zip(rows, ref):
+    for key in ["fire", "class", "verdict", "reason"]:
+        assert got[key] == str(want[key]), (key, got[key], want[key])
+    assert int(got["rating"]) == want["rating"]
+    for key in ["stage1_s", "total_s", "discharge_s", "agent_used_kg", "burning_cells"]:
+        if want[key] is None:
+            assert got[key] == "", (key, got[key])
+        else:
+            assert float(got[key]) == want[key], (key, got[key], want[key])
+print("ok")
+"#;
+    let check = std::process::Command::new("python3")
+        .args(["-c", script, s(&csv_file), s(&json_file)])
+        .output()
+        .expect("python3 runs");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    // The refused 8A's reason has commas: the CSV must quote it for the reading above.
+    assert_eq!(result["rows"][0]["verdict"], "refused");
+    assert!(result["rows"][0]["reason"].as_str().unwrap().contains(','));
+}
+
+#[test]
+fn bad_input_exits_2_names_the_file_and_field_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ladder.json");
+    let text = std::fs::read_to_string(repo_path(SCENARIO)).unwrap();
+    let urdf = repo_path("urdf/fire_manipulator.urdf");
+    let slip = repo_path("urdf/fire_manipulator.slip.toml");
+    let absolute = text
+        .replace(
+            "\"../urdf/fire_manipulator.urdf\"",
+            &format!("{:?}", s(&urdf)),
+        )
+        .replace(
+            "\"../urdf/fire_manipulator.slip.toml\"",
+            &format!("{:?}", s(&slip)),
+        );
+    let cases = [
+        (
+            "unknown_field.toml",
+            absolute.replace("[chassis]\n", "[chassis]\nspeeed_mps = 0.9\n"),
+            "speeed_mps",
+        ),
+        (
+            "parse_error.toml",
+            absolute.replace("charge_kg = 6.0", "charge_kg = = 6.0"),
+            "charge_kg",
+        ),
+        (
+            "out_of_range.toml",
+            absolute.replace("[chassis]\n", "[time]\nmax_sim_s = -1.0\n\n[chassis]\n"),
+            "time.max_sim_s",
+        ),
+    ];
+    for (name, content, field) in cases {
+        assert_ne!(content, absolute, "{name}");
+        let file = dir.path().join(name);
+        std::fs::write(&file, content).unwrap();
+        let run = firetwin(&[
+            "rate",
+            s(&file),
+            "--quiet",
+            "--plant",
+            "model",
+            "--ratings",
+            "13",
+            "--out",
+            s(&out),
+        ]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.contains(name), "{name}: {stderr}");
+        assert!(stderr.contains(field), "{name}: {stderr}");
+        assert!(run.stdout.is_empty(), "{name}");
+        assert!(!out.exists(), "{name}: wrote {}", out.display());
+    }
+    let txt = dir.path().join("ladder.txt");
+    for (args, flag) in [
+        (vec!["--out", s(&txt)], "--out"),
+        (vec!["--ratings", "7"], "--ratings"),
+        (vec!["--class", "B", "--ratings", "20"], "--ratings"),
+        (vec!["--jobs", "0"], "--jobs"),
+    ] {
+        let mut all = args.clone();
+        all.extend(["--out", s(&out)]);
+        let run = rate(&all);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(flag), "{args:?}: {stderr}");
+        assert!(!out.exists(), "{args:?}");
+        assert!(!txt.exists(), "{args:?}");
+    }
+}
+
+fn row(class: FireClass, rating: u32, verdict: RungVerdict) -> RungRow {
+    let mut r = RungRow::refused(firetwin::rate::Rung { class, rating }, "synthetic".into());
+    r.verdict = verdict;
+    r
+}
+
+#[test]
+fn the_ladder_reports_the_highest_pass_and_every_pass_above_a_fail() {
+    use FireClass::{A, B};
+    use RungVerdict::{Fail, Pass, Refused};
+    assert_eq!(row(A, 20, Pass).source, RatingSource::Paper);
+    // Out of order on purpose: the ladder sorts by rating.
+    let rows = vec![
+        row(A, 34, Pass),
+        row(A, 5, Refused),
+        row(A, 13, Pass),
+        row(A, 21, Fail),
+        row(A, 27, Fail),
+        row(A, 43, Fail),
+        row(A, 55, Pass),
+        row(B, 8, Pass),
+        row(B, 13, Refused),
+        row(B, 21, Pass),
+        row(B, 34, Fail),
+    ];
+    let a = ClassRating::of(A, &rows);
+    assert_eq!(a.highest_passed, Some(55));
+    assert_eq!(
+        a.non_monotone,
+        [
+            Inversion {
+                passed: 34,
+                failed: 27
+            },
+            Inversion {
+                passed: 55,
+                failed: 43
+            }
+        ]
+    );
+    assert_eq!(
+        a.non_monotone_lines(),
+        [
+            "non-monotone: 34A passes above a failed 27A",
+            "non-monotone: 55A passes above a failed 43A"
+        ]
+    );
+    assert_eq!(a.refused, [5]);
+    // A refused rung below a pass is not a failure of the extinguisher: monotone.
+    let b = ClassRating::of(B, &rows);
+    assert_eq!(b.highest_passed, Some(21));
+    assert!(b.non_monotone.is_empty());
+    assert_eq!(b.refused, [13]);
+    assert_eq!(rating_text(&[a.clone(), b]), "55A 21B");
+    // A class with no pass is left out of the rating; none at all is "none".
+    let none = ClassRating::of(B, &[row(B, 8, Fail), row(B, 13, Refused)]);
+    assert_eq!(none.highest_passed, None);
+    assert_eq!(rating_text(&[a, none.clone()]), "55A");
+    assert_eq!(rating_text(&[none]), "none");
+}
