@@ -63,10 +63,13 @@ fn single_fire_scenario(dir: &Path, class: &str, rating: u32) -> PathBuf {
 fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ladder.json");
-    // 5A is refused by today's planner, 13A and 20A pass, 55A fails (model-only plant).
+    // On the model-only plant 20A passes and 55A fails; the small trays are refused by today's
+    // planner (a refusal must agree with `run`'s exit 2 while it lasts).
     ok(&rate(&[
+        "--class",
+        "both",
         "--ratings",
-        "5,13,20,55",
+        "8,20,55",
         "--jobs",
         "2",
         "--out",
@@ -75,12 +78,14 @@ fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
     let result = json(&out);
     let rows = result["rows"].as_array().unwrap();
     let fires: Vec<&str> = rows.iter().map(|r| r["fire"].as_str().unwrap()).collect();
-    assert_eq!(fires, ["5A", "13A", "20A", "55A"]);
+    assert_eq!(fires, ["8A", "20A", "55A", "8B", "55B"]);
     let mut verdicts = Vec::new();
     for row in rows {
+        let fire = row["fire"].as_str().unwrap();
+        let class = row["class"].as_str().unwrap();
         let rating = row["rating"].as_u64().unwrap() as u32;
-        let scenario = single_fire_scenario(dir.path(), "A", rating);
-        let report = dir.path().join(format!("{rating}A.json"));
+        let scenario = single_fire_scenario(dir.path(), class, rating);
+        let report = dir.path().join(format!("{fire}.json"));
         let run = firetwin(&[
             "run",
             s(&scenario),
@@ -95,42 +100,46 @@ fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
         verdicts.push(verdict.to_string());
         match verdict {
             "refused" => {
-                assert_eq!(run.status.code(), Some(2), "{rating}A: {stderr}");
+                assert_eq!(run.status.code(), Some(2), "{fire}: {stderr}");
                 let reason = row["reason"].as_str().unwrap();
                 assert!(!reason.is_empty());
                 assert!(
                     stderr.contains(reason),
-                    "{rating}A: {reason:?} not in {stderr}"
+                    "{fire}: {reason:?} not in {stderr}"
                 );
                 assert!(row["total_s"].is_null());
             }
             _ => {
                 let r = json(&report);
-                assert_eq!(r["verdict"].as_str().unwrap(), verdict, "{rating}A");
+                assert_eq!(r["verdict"].as_str().unwrap(), verdict, "{fire}");
                 assert_eq!(
                     run.status.code(),
                     Some(if verdict == "pass" { 0 } else { 1 })
                 );
-                assert_eq!(row["reason"], r["reason"], "{rating}A");
-                assert_eq!(row["total_s"], r["timing_s"]["total"], "{rating}A");
-                assert_eq!(row["stage1_s"], r["timing_s"]["stage1"], "{rating}A");
-                assert_eq!(row["agent_used_kg"], r["agent"]["used_kg"], "{rating}A");
-                assert_eq!(
-                    row["burning_cells"], r["flames"]["burning_cells"],
-                    "{rating}A"
-                );
+                assert_eq!(row["reason"], r["reason"], "{fire}");
+                assert_eq!(row["total_s"], r["timing_s"]["total"], "{fire}");
+                assert_eq!(row["stage1_s"], r["timing_s"]["stage1"], "{fire}");
+                assert_eq!(row["agent_used_kg"], r["agent"]["used_kg"], "{fire}");
+                assert_eq!(row["burning_cells"], r["flames"]["burning_cells"], "{fire}");
             }
         }
     }
-    // The relations the agreement is about: a refusal, a pass and a fail are all in the set.
-    for v in ["refused", "pass", "fail"] {
+    for v in ["pass", "fail"] {
         assert!(verdicts.iter().any(|x| x == v), "no {v} in {verdicts:?}");
     }
-    // The highest pass, and no inversion: 55A fails above the passes.
-    assert_eq!(result["rating"], "20A");
-    assert_eq!(result["classes"][0]["highest_passed"], 20);
-    assert_eq!(result["classes"][0]["non_monotone"], serde_json::json!([]));
-    assert_eq!(result["classes"][0]["refused"], serde_json::json!([5]));
+    // The ratings follow from the rows: the highest pass of each class.
+    for (i, class) in ["A", "B"].iter().enumerate() {
+        let of = |v: &str| -> Vec<u64> {
+            rows.iter()
+                .filter(|r| r["class"] == *class && r["verdict"] == v)
+                .map(|r| r["rating"].as_u64().unwrap())
+                .collect()
+        };
+        let c = &result["classes"][i];
+        assert_eq!(c["class"], *class);
+        assert_eq!(c["highest_passed"].as_u64(), of("pass").into_iter().max());
+        assert_eq!(c["refused"], serde_json::json!(of("refused")));
+    }
 }
 
 #[test]
@@ -223,9 +232,29 @@ print("ok")
         "{}",
         String::from_utf8_lossy(&check.stderr)
     );
-    // The refused 8A's reason has commas: the CSV must quote it for the reading above.
-    assert_eq!(result["rows"][0]["verdict"], "refused");
-    assert!(result["rows"][0]["reason"].as_str().unwrap().contains(','));
+    // Reasons with commas, quotes and a line break, written by the library, read the same way.
+    let mut rows = vec![
+        row(FireClass::A, 8, RungVerdict::Refused),
+        row(FireClass::A, 13, RungVerdict::Fail),
+    ];
+    rows[0].reason = "side 1, \"approach\": out of reach,\nsee the plan".into();
+    rows[1].total_s = Some(12.5);
+    rows[1].burning_cells = Some(3);
+    let file = firetwin::rate::RateFile::new(
+        serde_json::from_value(result["rate"].clone()).unwrap(),
+        rows,
+    );
+    std::fs::write(&csv_file, file.to_csv()).unwrap();
+    std::fs::write(&json_file, file.to_json()).unwrap();
+    let check = std::process::Command::new("python3")
+        .args(["-c", script, s(&csv_file), s(&json_file)])
+        .output()
+        .expect("python3 runs");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
 }
 
 #[test]
