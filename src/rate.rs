@@ -22,6 +22,7 @@ use crate::fire::{AgentKind, FireClass};
 use crate::mission::physics::PlantKind;
 use crate::mission::{Mission, MissionError};
 use crate::report::{Report, Verdict};
+use crate::scenario::{Scenario, ScenarioError};
 use crate::sweep::{Base, Outcome, SweepError};
 
 #[derive(Debug, thiserror::Error)]
@@ -403,18 +404,16 @@ pub struct Rate {
 }
 
 impl Rate {
-    /// Reads and checks the user's scenario: what `firetwin run` refuses in it, whatever the
-    /// fire (a parse error, an unknown field, a value out of range, a broken URDF), is an
-    /// error here, before anything runs. What depends on the fire (the planner, the top
-    /// spray's reach, the fire's own tables) is left to the rungs.
+    /// Reads and checks the user's scenario: what `firetwin run` refuses in it whatever the
+    /// fire (a parse error, an unknown field, a value out of range, a broken URDF) is an
+    /// error here, before anything runs; the message is `run`'s for the scenario as it is.
+    /// What depends on the fire (the planner, the top spray's reach) is left to the rungs.
     pub fn new(scenario: &Path, rungs: Vec<Rung>, plant: PlantKind) -> Result<Self, RateError> {
         let base = Base::load(scenario, plant)?;
-        match Mission::prepare(scenario) {
-            Ok(_)
-            | Err(MissionError::Plan { .. })
-            | Err(MissionError::Fire { .. })
-            | Err(MissionError::Invalid { .. }) => {}
-            Err(e) => return Err(e.into()),
+        if let Err(e) = Mission::prepare(scenario) {
+            if refused_whatever_the_fire(scenario, &rungs)? {
+                return Err(e.into());
+            }
         }
         let mut classes: Vec<FireClass> = Vec::new();
         for r in &rungs {
@@ -477,4 +476,34 @@ impl Rate {
             })?;
         Ok(RateFile::new(self.definition.clone(), rows))
     }
+}
+
+/// Whether `firetwin run` refuses the scenario whatever its fire: a parse error, a broken URDF
+/// or slip model, or the same refusal for every rung's fire (set in the parsed scenario; the
+/// checks only, nothing is simulated).
+fn refused_whatever_the_fire(path: &Path, rungs: &[Rung]) -> Result<bool, MissionError> {
+    let mut scenario = Scenario::load(path)?;
+    let model = crate::robot::RobotModel::load(scenario.urdf_path(path))?;
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let text = crate::scenario::decode(path, &bytes)?;
+    scenario.load_slip_model(path, text)?;
+    let mut first: Option<String> = None;
+    for rung in rungs {
+        let mut variant = scenario.clone();
+        variant.fire.class = rung.class;
+        *variant.fire.rating.get_mut() = rung.rating;
+        let message = match Mission::from_parts(variant, path, model.clone()) {
+            Ok(_) => return Ok(false),
+            Err(e) => e.to_string(),
+        };
+        match &first {
+            Some(m) if *m != message => return Ok(false),
+            Some(_) => {}
+            None => first = Some(message),
+        }
+    }
+    Ok(first.is_some())
 }

@@ -330,6 +330,32 @@ fn bad_input_exits_2_names_the_file_and_field_and_writes_nothing() {
     }
 }
 
+#[test]
+fn a_scenario_whose_own_fire_is_refused_still_rates_the_others() {
+    // The shipped 34B tray is refused by today's planner (`run` exits 2); rate runs the
+    // ladder and shows each rung as it comes, whatever the planner does with 34B later.
+    let out = firetwin(&[
+        "rate",
+        "scenarios/class_34b.toml",
+        "--quiet",
+        "--plant",
+        "model",
+        "--class",
+        "both",
+        "--ratings",
+        "13,34",
+    ]);
+    ok(&out);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let fires: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|w| ["13A", "34A", "13B", "34B"].contains(w))
+        .collect();
+    assert_eq!(fires, ["13A", "34A", "13B", "34B"], "{stdout}");
+    assert!(stdout.contains("\n13A   pass"), "{stdout}");
+}
+
 fn row(class: FireClass, rating: u32, verdict: RungVerdict) -> RungRow {
     let mut r = RungRow::refused(firetwin::rate::Rung { class, rating }, "synthetic".into());
     r.verdict = verdict;
