@@ -51,13 +51,39 @@ pub fn locked<T>(f: impl FnOnce(&mut Cleanup) -> T) -> T {
 /// failure leaves no half-written file, and a SIGINT or SIGTERM meanwhile waits, so the file
 /// is then complete under its final name, never half-written under either name.
 pub fn write_atomically(file: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = file.with_extension("partial");
+    write_all_atomically(&[(file, text)]).map_err(|(_, e)| e)
+}
+
+/// [`write_atomically`] for several files as one step: every file is written next to its
+/// target first, then all are renamed, with the cleanup lock held throughout. A failure to
+/// write any of them leaves none (the error names the file); a signal meanwhile waits, so
+/// either all the files are in place or none of the new ones.
+pub fn write_all_atomically<'a>(
+    files: &[(&'a Path, &str)],
+) -> Result<(), (&'a Path, std::io::Error)> {
+    let tmps: Vec<PathBuf> = files
+        .iter()
+        .map(|(f, _)| f.with_extension("partial"))
+        .collect();
     locked(|_| {
-        std::fs::write(&tmp, text)
-            .and_then(|()| std::fs::rename(&tmp, file))
-            .inspect_err(|_| {
-                let _ = std::fs::remove_file(&tmp);
-            })
+        let remove_all = || {
+            for tmp in &tmps {
+                let _ = std::fs::remove_file(tmp);
+            }
+        };
+        for ((file, text), tmp) in files.iter().zip(&tmps) {
+            if let Err(e) = std::fs::write(tmp, text) {
+                remove_all();
+                return Err((*file, e));
+            }
+        }
+        for ((file, _), tmp) in files.iter().zip(&tmps) {
+            if let Err(e) = std::fs::rename(tmp, file) {
+                remove_all();
+                return Err((*file, e));
+            }
+        }
+        Ok(())
     })
 }
 
