@@ -15,6 +15,7 @@ pub mod fire;
 pub mod interrupt;
 pub mod mission;
 pub mod modelsim;
+pub mod optimize;
 pub mod plan;
 pub mod rate;
 pub mod record;

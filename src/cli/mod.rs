@@ -6,6 +6,7 @@ mod dynamics;
 mod identify;
 mod inspect;
 mod rate;
+mod optimize;
 pub mod run;
 mod sweep;
 
@@ -39,6 +40,9 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the JSON files of a sharded sweep into the unsharded result.
     SweepMerge(sweep::MergeArgs),
+    /// Search URDF dimensions, masses and scenario values for the best design that passes
+    /// the given fires (argmin's particle swarm; writes the trace and the best URDF).
+    Optimize(optimize::Args),
     /// Scenario regression: run every scenario with a NAME.expect.toml and compare.
     Check(check::Args),
     /// The standard's rating ladder for the scenario's extinguisher ("27A 89B").
@@ -62,6 +66,7 @@ pub enum CliError {
     Sweep(#[from] crate::sweep::SweepError),
     #[error(transparent)]
     Rate(#[from] crate::rate::RateError),
+    Optimize(#[from] crate::optimize::OptimizeError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
     #[error("cannot write to stdout: {0}")]
@@ -81,6 +86,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Run(args) => run::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::SweepMerge(args) => sweep::merge(&args),
+        Command::Optimize(args) => optimize::run(&args),
         Command::Check(args) => check::run(&args),
         Command::Rate(args) => rate::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
