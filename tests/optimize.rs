@@ -216,6 +216,20 @@ fn bad_input_is_refused_naming_the_flag_with_no_file_written() {
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert!(left.is_empty(), "{args:?} left {left:?}");
     }
+    // An --out in a folder that does not exist is refused before the search.
+    let dir = tempfile::tempdir().unwrap();
+    let run = optimize(&[
+        SCENARIO,
+        "--vary",
+        "arm.a3=1.5:1.9",
+        "--objective",
+        "arm_mass",
+        "--out",
+        s(&dir.path().join("missing/t.csv")),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--out"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     // The unknown objective's message lists every valid one.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("t.csv");

@@ -88,6 +88,16 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ))
         }
     };
+    let parent = args.out.parent().filter(|p| !p.as_os_str().is_empty());
+    if parent.is_some_and(|p| !p.is_dir()) {
+        return Err(bad(
+            "--out",
+            format!(
+                "{}: the folder does not exist (the search would run for nothing)",
+                args.out.display()
+            ),
+        ));
+    }
     let jobs = super::jobs(args.jobs)?;
     let settings = Settings {
         objective: args.objective,
