@@ -10,7 +10,9 @@ use common::{firetwin, repo_path, shipped_model};
 use firetwin::robot::RobotModel;
 use serde_json::Value;
 
-const SCENARIO: &str = "scenarios/class_20a.toml";
+/// On the model-only plant the shipped 13A design is feasible (the 20A mission there ends
+/// after its discharge time since the arm runs in sync with the chassis; see its expect file).
+const SCENARIO: &str = "scenarios/class_13a.toml";
 
 fn optimize(args: &[&str]) -> std::process::Output {
     let mut all = vec!["optimize", "--quiet", "--plant", "model"];
