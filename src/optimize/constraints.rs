@@ -24,7 +24,6 @@ use serde::Serialize;
 
 use crate::mission::{Mission, Outcome};
 use crate::report::{Report, Verdict};
-use crate::robot::dynamics::GRAVITY;
 use crate::robot::model::{ARM_JOINTS, NOZZLE_LINK, TRACK_LINKS};
 use crate::robot::{ArmLimits, RobotModel};
 
@@ -161,6 +160,7 @@ impl MissionFigures {
         let mut effort_ratio: f64 = 0.0;
         let mut tip = f64::INFINITY;
         let mut reach = f64::INFINITY;
+        let gravity = mission.scenario.gravity_mps2;
         for (i, s) in samples.iter().enumerate() {
             for j in 0..4 {
                 let qd = rate(samples, i, half, |k| samples[k].q[j]);
@@ -184,8 +184,8 @@ impl MissionFigures {
                 let (v, w) = (s.chassis[3], s.chassis[4]);
                 let a_forward = rate(samples, i, half, |k| samples[k].chassis[3]);
                 let a_side = v * w;
-                let zmp_x = com.x - com.z * a_forward / GRAVITY;
-                let zmp_y = com.y - com.z * a_side / GRAVITY;
+                let zmp_x = com.x - com.z * a_forward / gravity;
+                let zmp_y = com.y - com.z * a_side / gravity;
                 tip = tip.min(mass.margin(zmp_x, zmp_y));
             }
         }
