@@ -5,8 +5,8 @@ mod check;
 mod dynamics;
 mod identify;
 mod inspect;
-mod rate;
 mod optimize;
+mod rate;
 pub mod run;
 mod sweep;
 
@@ -66,6 +66,7 @@ pub enum CliError {
     Sweep(#[from] crate::sweep::SweepError),
     #[error(transparent)]
     Rate(#[from] crate::rate::RateError),
+    #[error(transparent)]
     Optimize(#[from] crate::optimize::OptimizeError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },

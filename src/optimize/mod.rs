@@ -282,10 +282,10 @@ impl Optimize {
         }
         let bases = scenarios
             .iter()
-            .map(|s| Base::new(s, settings.plant))
+            .map(|s| Base::load(s, settings.plant))
             .collect::<Result<Vec<_>, _>>()?;
         for b in &bases[1..] {
-            if b.urdf_abs != bases[0].urdf_abs {
+            if b.urdf() != bases[0].urdf() {
                 return Err(OptimizeError::Flag {
                     flag: "SCENARIO",
                     problem: format!(
@@ -365,7 +365,7 @@ impl Optimize {
     }
 
     pub fn urdf_abs(&self) -> &Path {
-        &self.bases[0].urdf_abs
+        self.bases[0].urdf()
     }
 
     /// The URDF text for key values `values` (the user's with the URDF keys set).
@@ -384,10 +384,10 @@ impl Optimize {
 
     /// Runs the swarm; the trace comes back in evaluation order.
     pub fn run(&self, progress: &ProgressBar) -> Result<Vec<Evaluation>, OptimizeError> {
-        let dir = Base::temp_dir("firetwin-optimize-")?;
+        let dir = crate::sweep::temp_dir("firetwin-optimize-")?;
         let pool = crate::sweep::thread_pool(self.settings.jobs)?;
         let result = pool.install(|| self.swarm(dir.path(), progress));
-        Base::done_with(dir);
+        crate::sweep::done_with(dir);
         result
     }
 
@@ -459,7 +459,13 @@ impl Optimize {
         let mut refused: Option<String> = None;
         for (k, base) in self.bases.iter().enumerate() {
             let dir = root.join(format!("e{index}s{k}"));
-            match base.run_variant(&self.targets, &values, &dir)? {
+            std::fs::create_dir(&dir).map_err(|source| SweepError::Io {
+                file: dir.clone(),
+                source,
+            })?;
+            let run = base.run_targets(&dir, &self.targets, &values);
+            let _ = std::fs::remove_dir_all(&dir);
+            match run? {
                 VariantRun::Refused { reason, .. } => {
                     refused = Some(reason);
                     break;
@@ -536,7 +542,7 @@ fn check_bound(base: &Base, vary: &Vary, value: f64) -> Result<(), String> {
                 .map_err(|e| e.to_string())
         }
         Target::Scenario(path) => {
-            let text = base.render_scenario(&[(path, value)], &base.urdf_abs)?;
+            let text = base.render_scenario(&[(path, value)], base.urdf())?;
             let scenario = Scenario::from_text(scenario_file, &text).map_err(|e| e.to_string())?;
             match Mission::from_parts(scenario, scenario_file, base.model.clone()) {
                 Ok(_) | Err(MissionError::Plan { .. }) => Ok(()),

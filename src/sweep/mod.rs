@@ -73,14 +73,16 @@ pub struct Base {
     pub scenario: Scenario,
     /// The user's scenario with every default filled in: the kind of each value.
     defaults: Option<toml::Value>,
-    urdf_text: String,
+    pub urdf_text: String,
+    /// The user's URDF, loaded.
+    pub model: RobotModel,
     /// The user's URDF, absolute, for variants that change nothing in it.
     urdf_abs: PathBuf,
     /// The scenario's slip model, absolute (the variants are written elsewhere).
     slip_abs: Option<PathBuf>,
     /// The user's files as messages should name them.
     pub scenario_name: String,
-    urdf_name: String,
+    pub urdf_name: String,
     /// FNV-1a (64 bit) of the scenario's, the URDF's and the slip model's bytes, in hex.
     pub inputs_fnv1a: String,
     pub plant: PlantKind,
@@ -100,6 +102,55 @@ pub enum Outcome {
     },
 }
 
+/// One variant's mission and what it gave, for searches that need more than the report.
+pub enum VariantRun {
+    /// As [`Outcome::Refused`]; `planning` when the planner refused it (a geometric or
+    /// limit problem of the design, not a bad value).
+    Refused {
+        reason: String,
+        reach: Option<(f64, f64)>,
+        planning: bool,
+    },
+    Ran(Box<Ran>),
+}
+
+/// A variant's mission, its outcome (with the log) and its report.
+pub struct Ran {
+    pub mission: Mission,
+    pub outcome: crate::mission::Outcome,
+    pub report: Report,
+}
+
+/// A temporary directory for variants, removed on SIGINT or SIGTERM (see `interrupt`); give
+/// it back to [`done_with`].
+pub fn temp_dir(prefix: &str) -> Result<tempfile::TempDir, SweepError> {
+    // Created and registered as one step: a signal removes it.
+    crate::interrupt::locked(|cleanup| {
+        let dir = tempfile::Builder::new()
+            .prefix(prefix)
+            .tempdir()
+            .map_err(io_err(&std::env::temp_dir()))?;
+        cleanup.remove_on_signal(dir.path());
+        Ok::<_, SweepError>(dir)
+    })
+}
+
+/// Removes a [`temp_dir`] and forgets it.
+pub fn done_with(dir: tempfile::TempDir) {
+    crate::interrupt::locked(|cleanup| {
+        cleanup.forget(dir.path());
+        drop(dir);
+    });
+}
+
+/// A rayon pool of `jobs` threads.
+pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, SweepError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| SweepError::Usage(format!("--jobs {jobs}: {e}")))
+}
+
 impl Base {
     /// Reads the scenario, its URDF and slip model; an error here is the user's input.
     pub fn load(scenario: &Path, plant: PlantKind) -> Result<Self, SweepError> {
@@ -107,7 +158,7 @@ impl Base {
         let base = Scenario::from_text(scenario, &text)?;
         let urdf = base.urdf_path(scenario);
         let urdf_text = std::fs::read_to_string(&urdf).map_err(io_err(&urdf))?;
-        RobotModel::from_text(&urdf, &urdf_text)?;
+        let model = RobotModel::from_text(&urdf, &urdf_text)?;
         let urdf_abs = std::fs::canonicalize(&urdf).map_err(io_err(&urdf))?;
         let slip_abs = match base.slip_model_path(scenario) {
             Some(p) => Some(std::fs::canonicalize(&p).map_err(io_err(&p))?),
@@ -130,6 +181,7 @@ impl Base {
                 fnv1a(&[text.as_bytes(), urdf_text.as_bytes(), &slip_bytes])
             ),
             urdf_text,
+            model,
             urdf_abs,
             slip_abs,
             scenario_name: scenario.display().to_string(),
@@ -153,19 +205,8 @@ impl Base {
         progress: &ProgressBar,
         f: impl Fn(&T, &Path) -> Result<R, SweepError> + Sync,
     ) -> Result<Vec<R>, SweepError> {
-        // Created and registered as one step: a signal removes it (see `interrupt`).
-        let dir = crate::interrupt::locked(|cleanup| {
-            let dir = tempfile::Builder::new()
-                .prefix("firetwin-sweep-")
-                .tempdir()
-                .map_err(io_err(&std::env::temp_dir()))?;
-            cleanup.remove_on_signal(dir.path());
-            Ok::<_, SweepError>(dir)
-        })?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs)
-            .build()
-            .map_err(|e| SweepError::Usage(format!("--jobs {jobs}: {e}")))?;
+        let dir = temp_dir("firetwin-sweep-")?;
+        let pool = thread_pool(jobs)?;
         let results = pool.install(|| {
             items
                 .par_iter()
@@ -180,10 +221,7 @@ impl Base {
                 })
                 .collect()
         });
-        crate::interrupt::locked(|cleanup| {
-            cleanup.forget(dir.path());
-            drop(dir);
-        });
+        done_with(dir);
         results
     }
 
@@ -195,6 +233,22 @@ impl Base {
         urdf: &Path,
         values: &[(&[String], toml_edit::Value)],
     ) -> Result<Outcome, SweepError> {
+        Ok(match self.run_mission(dir, urdf, values)? {
+            VariantRun::Refused { reason, reach, .. } => Outcome::Refused { reason, reach },
+            VariantRun::Ran(ran) => Outcome::Ran {
+                reach: ran.mission.model.reach(),
+                report: Box::new(ran.report),
+            },
+        })
+    }
+
+    /// [`Base::run_variant`] with the mission and its log kept.
+    pub fn run_mission(
+        &self,
+        dir: &Path,
+        urdf: &Path,
+        values: &[(&[String], toml_edit::Value)],
+    ) -> Result<VariantRun, SweepError> {
         let scenario = dir.join("scenario.toml");
         match self
             .template
@@ -202,9 +256,10 @@ impl Base {
         {
             Ok(text) => std::fs::write(&scenario, text).map_err(io_err(&scenario))?,
             Err(reason) => {
-                return Ok(Outcome::Refused {
+                return Ok(VariantRun::Refused {
                     reason,
                     reach: None,
+                    planning: false,
                 })
             }
         }
@@ -216,25 +271,121 @@ impl Base {
                 .replace(&urdf.display().to_string(), &self.urdf_name)
         };
         Ok(match Mission::prepare(&scenario) {
-            Err(e) => Outcome::Refused {
+            Err(e) => VariantRun::Refused {
+                planning: matches!(e, crate::mission::MissionError::Plan { .. }),
                 reason: users(e.to_string()),
                 reach,
             },
             Ok(mission) => match MissionPlant::build(&mission, self.plant) {
-                Err(e) => Outcome::Refused {
+                Err(e) => VariantRun::Refused {
                     reason: users(e.to_string()),
                     reach,
+                    planning: false,
                 },
                 Ok(mut plant) => {
                     let outcome = plant.run(&mission, &mut Quiet);
                     let report = Report::new(&mission, &outcome, plant.kind().label(), 0.0);
-                    Outcome::Ran {
-                        report: Box::new(report),
-                        reach: mission.model.reach(),
-                    }
+                    VariantRun::Ran(Box::new(Ran {
+                        mission,
+                        outcome,
+                        report,
+                    }))
                 }
             },
         })
+    }
+
+    /// Writes a variant with `values` (one per target: URDF keys into `dir/robot.urdf`,
+    /// scenario keys into its scenario) and runs it.
+    pub fn run_targets(
+        &self,
+        dir: &Path,
+        targets: &[Target],
+        values: &[f64],
+    ) -> Result<VariantRun, SweepError> {
+        let mut urdf_changes: Vec<(&UrdfKey, f64)> = Vec::new();
+        let mut scenario_values: Vec<(&[String], toml_edit::Value)> = Vec::new();
+        for (target, &v) in targets.iter().zip(values) {
+            match target {
+                Target::Urdf(key) => urdf_changes.push((key, v)),
+                Target::Scenario(path) => scenario_values.push((path, scenario_variant::number(v))),
+            }
+        }
+        let urdf = if urdf_changes.is_empty() {
+            self.urdf_abs.clone()
+        } else {
+            let file = dir.join("robot.urdf");
+            match urdf_variant::write_variant(&self.urdf_text, &urdf_changes) {
+                Ok(text) => std::fs::write(&file, text).map_err(io_err(&file))?,
+                Err(reason) => {
+                    return Ok(VariantRun::Refused {
+                        reason,
+                        reach: None,
+                        planning: false,
+                    })
+                }
+            }
+            file
+        };
+        self.run_mission(dir, &urdf, &scenario_values)
+    }
+
+    /// The scenario value at a dotted path, with the defaults filled in.
+    pub fn scenario_value(&self, path: &[String]) -> Option<&toml::Value> {
+        self.defaults.as_ref().and_then(|d| lookup(d, path))
+    }
+
+    /// The scenario's text with `values` set and `robot.urdf` = `urdf`.
+    pub fn render_scenario(
+        &self,
+        values: &[(&[String], f64)],
+        urdf: &Path,
+    ) -> Result<String, String> {
+        self.template.render(values, urdf, self.slip_abs.as_deref())
+    }
+
+    /// A URDF key must find the elements it edits; a scenario key must be in the scenario's
+    /// schema and take numbers (whole ones for an integer value). `values` are those the
+    /// key will take; values out of range are not judged here.
+    pub fn check_target(&self, key: &str, target: &Target, values: &[f64]) -> Result<(), String> {
+        match target {
+            Target::Urdf(urdf_key) => {
+                let v = values.first().copied().unwrap_or(0.0);
+                urdf_variant::write_variant(&self.urdf_text, &[(urdf_key, v)])?;
+            }
+            Target::Scenario(path) => {
+                match self.scenario_value(path) {
+                    Some(toml::Value::Float(_)) | None => {}
+                    Some(toml::Value::Integer(_)) => {
+                        if let Some(v) = values.iter().find(|v| v.fract() != 0.0) {
+                            return Err(format!("{key} takes whole numbers; {v} is not one"));
+                        }
+                    }
+                    Some(other) => {
+                        return Err(format!(
+                            "{key} is a {} in the scenario; a sweep sets numbers",
+                            other.type_str()
+                        ))
+                    }
+                }
+                // A key that is not in the serialized scenario is either an optional value
+                // or not in the schema: the parser tells which.
+                for &v in values {
+                    let text = self.render_scenario(&[(path, v)], &self.urdf_abs)?;
+                    let name = Path::new(&self.scenario_name);
+                    if let Err(ScenarioError::Invalid { message, .. }) =
+                        Scenario::from_text(name, &text)
+                    {
+                        if message.contains("unknown field") {
+                            return Err(format!(
+                                "not a scenario value ({message}); the URDF keys are {URDF_KEYS}"
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -279,63 +430,17 @@ impl Sweep {
         self.grid.count()
     }
 
-    /// A URDF key must find the elements it edits; a scenario key must be in the scenario's
-    /// schema and take numbers. Values out of range are left to the variants' rows.
     fn check_axis(&self, axis: &Axis, target: &Target) -> Result<(), SweepError> {
-        let bad = |problem: String| SweepError::Set {
-            arg: format!("{}={}:{}:{}", axis.key, axis.from, axis.to, axis.n),
-            problem,
+        let values = match target {
+            Target::Urdf(_) => vec![axis.from],
+            Target::Scenario(_) => axis.values(),
         };
-        match target {
-            Target::Urdf(key) => {
-                urdf_variant::write_variant(&self.base.urdf_text, &[(key, axis.from)])
-                    .map_err(bad)?;
-            }
-            Target::Scenario(path) => {
-                match self.base.defaults.as_ref().and_then(|d| lookup(d, path)) {
-                    Some(toml::Value::Float(_)) | None => {}
-                    Some(toml::Value::Integer(_)) => {
-                        if let Some(v) = axis.values().into_iter().find(|v| v.fract() != 0.0) {
-                            return Err(bad(format!(
-                                "{} takes whole numbers; {v} is not one",
-                                axis.key
-                            )));
-                        }
-                    }
-                    Some(other) => {
-                        return Err(bad(format!(
-                            "{} is a {} in the scenario; a sweep sets numbers",
-                            axis.key,
-                            other.type_str()
-                        )))
-                    }
-                }
-                // A key that is not in the serialized scenario is either an optional value
-                // or not in the schema: the parser tells which.
-                for v in axis.values() {
-                    let text = self
-                        .base
-                        .template
-                        .render(
-                            &[(path, v)],
-                            &self.base.urdf_abs,
-                            self.base.slip_abs.as_deref(),
-                        )
-                        .map_err(bad)?;
-                    let name = Path::new(&self.base.scenario_name);
-                    if let Err(ScenarioError::Invalid { message, .. }) =
-                        Scenario::from_text(name, &text)
-                    {
-                        if message.contains("unknown field") {
-                            return Err(bad(format!(
-                                "not a scenario value ({message}); the URDF keys are {URDF_KEYS}"
-                            )));
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
+        self.base
+            .check_target(&axis.key, target, &values)
+            .map_err(|problem| SweepError::Set {
+                arg: format!("{}={}:{}:{}", axis.key, axis.from, axis.to, axis.n),
+                problem,
+            })
     }
 
     /// Runs `variants` on `jobs` threads; rows come back in the order given.
@@ -353,27 +458,12 @@ impl Sweep {
     /// Writes variant `index`'s files into `dir` and runs it.
     fn variant(&self, index: usize, dir: &Path) -> Result<Row, SweepError> {
         let values = self.grid.values_at(index);
-        let mut urdf_changes: Vec<(&UrdfKey, f64)> = Vec::new();
-        let mut scenario_values: Vec<(&[String], toml_edit::Value)> = Vec::new();
-        for (target, &v) in self.targets.iter().zip(&values) {
-            match target {
-                Target::Urdf(key) => urdf_changes.push((key, v)),
-                Target::Scenario(path) => scenario_values.push((path, scenario_variant::number(v))),
+        Ok(match self.base.run_targets(dir, &self.targets, &values)? {
+            VariantRun::Refused { reason, reach, .. } => Row::invalid(index, values, reason, reach),
+            VariantRun::Ran(ran) => {
+                let reach = ran.mission.model.reach();
+                Row::ran(index, values, &ran.report, reach)
             }
-        }
-        let urdf = if urdf_changes.is_empty() {
-            self.base.urdf_abs.clone()
-        } else {
-            let file = dir.join("robot.urdf");
-            match urdf_variant::write_variant(&self.base.urdf_text, &urdf_changes) {
-                Ok(text) => std::fs::write(&file, text).map_err(io_err(&file))?,
-                Err(reason) => return Ok(Row::invalid(index, values, reason, None)),
-            }
-            file
-        };
-        Ok(match self.base.run_variant(dir, &urdf, &scenario_values)? {
-            Outcome::Refused { reason, reach } => Row::invalid(index, values, reason, reach),
-            Outcome::Ran { report, reach } => Row::ran(index, values, &report, reach),
         })
     }
 }
