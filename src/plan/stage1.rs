@@ -272,10 +272,11 @@ impl Stage1Plan {
             .try_into()
             .expect("four sides");
         let at = |scale: f64| Self::timed(model, config, &path, &pass_paths, scale);
-        match at(1.0) {
-            Err(e) if e.is_rate_limit() => {}
+        // The limit the fastest failing plan breaks: at first the scenario's own speeds'.
+        let mut limit = match at(1.0) {
+            Err(e) if e.is_rate_limit() => e.to_string(),
             done => return done,
-        }
+        };
         // The plan at the scenario's speeds asks a joint for more than its rating: the whole
         // of Stage I slowed down by the same factor (time scaling: q̇ scales with it, q̈ with
         // its square) until it fits. The fastest such plan is found by bisection.
@@ -287,7 +288,6 @@ impl Stage1Plan {
             e => e,
         })?;
         let (mut lo, mut hi) = (MIN_TIME_SCALE, 1.0);
-        let mut limit = String::new();
         for _ in 0..TIME_SCALE_BISECTIONS {
             let mid = 0.5 * (lo + hi);
             match at(mid) {
@@ -295,9 +295,6 @@ impl Stage1Plan {
                 Err(e) if e.is_rate_limit() => (limit, hi) = (e.to_string(), mid),
                 Err(e) => return Err(e),
             }
-        }
-        if limit.is_empty() {
-            limit = at(hi).err().map(|e| e.to_string()).unwrap_or_default();
         }
         slow.slowed_by = Some(limit);
         Ok(slow)
