@@ -4,11 +4,9 @@
 mod common;
 
 use std::collections::BTreeSet;
-use std::path::Path;
 
-use common::{firetwin, repo_path, shipped_model};
+use common::{firetwin, json, ok, repo_path, s, shipped_model};
 use firetwin::robot::RobotModel;
-use serde_json::Value;
 
 /// On the model-only plant the shipped 13A design is feasible (the 20A mission there ends
 /// after its discharge time since the arm runs in sync with the chassis; see its expect file).
@@ -18,23 +16,6 @@ fn optimize(args: &[&str]) -> std::process::Output {
     let mut all = vec!["optimize", "--quiet", "--plant", "model"];
     all.extend_from_slice(args);
     firetwin(&all)
-}
-
-fn ok(out: &std::process::Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn json(file: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
 }
 
 /// The arm's mass (turret to nozzle) of a URDF, summed from its links independently of the

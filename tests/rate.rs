@@ -6,10 +6,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{firetwin, repo_path};
+use common::{firetwin, json, ok, repo_path, s};
 use firetwin::fire::{FireClass, RatingSource};
 use firetwin::rate::{rating_text, ClassRating, Inversion, RungRow, RungVerdict};
-use serde_json::Value;
 
 const SCENARIO: &str = "scenarios/class_20a.toml";
 
@@ -17,23 +16,6 @@ fn rate(args: &[&str]) -> std::process::Output {
     let mut all = vec!["rate", SCENARIO, "--quiet", "--plant", "model"];
     all.extend_from_slice(args);
     firetwin(&all)
-}
-
-fn ok(out: &std::process::Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn json(file: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// `scenarios/class_20a.toml` with only `[fire]` changed, written into `dir` with its robot

@@ -12,6 +12,7 @@
 //!   (set by `.ci/run` when it installed them) turns the skip into a failure.
 
 mod common;
+use common::s;
 
 use std::io::Write as _;
 use std::os::unix::fs::PermissionsExt as _;
@@ -28,10 +29,6 @@ const SETS: [&str; 4] = [
     "--set",
     "arm.a3=1.65:1.75:3",
 ];
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{firetwin, repo_path};
+use common::{firetwin, json, ok, repo_path, s};
 use serde_json::Value;
 
 const SCENARIO: &str = "scenarios/class_20a.toml";
@@ -15,23 +15,6 @@ fn sweep(args: &[&str]) -> std::process::Output {
     let mut all = vec!["sweep", SCENARIO, "--quiet", "--plant", "model"];
     all.extend_from_slice(args);
     firetwin(&all)
-}
-
-fn ok(out: &std::process::Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn json(file: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
