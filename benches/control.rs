@@ -3,7 +3,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use firetwin::control::{ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, SpeedIntegrator};
-use firetwin::modelsim::{model_plant, run_model_only, Actuation, ModelRunConfig, Plant};
+use firetwin::control_loop::{Actuation, Plant};
+use firetwin::modelsim::{model_plant, run_model_only, ModelRunConfig};
 use firetwin::plan::{Footprint, Stage1Config, Stage1Plan};
 use firetwin::robot::{ArmDynamics, RobotModel};
 use std::hint::black_box;
@@ -77,8 +78,8 @@ fn controllers(c: &mut Criterion) {
             firetwin::control::SideslipFeedForward::anticipating(
                 &slip,
                 black_box(entry),
-                firetwin::modelsim::run::ANTICIPATION_HORIZON_S,
-                firetwin::modelsim::run::ANTICIPATION_STEP_S,
+                firetwin::control_loop::ANTICIPATION_HORIZON_S,
+                firetwin::control_loop::ANTICIPATION_STEP_S,
                 &ahead,
             )
         })
@@ -90,8 +91,8 @@ fn model_only(c: &mut Criterion) {
     let plan = Stage1Plan::new(&model, &CRIB_20A, &Stage1Config::default()).unwrap();
     let cfg = ModelRunConfig::default();
     let dynamics = ArmDynamics::new(&model, 0.0);
-    let arm = ArmSmc::new(cfg.arm_smc).unwrap();
-    let chassis = ChassisSmc::new(cfg.chassis_smc).unwrap();
+    let arm = ArmSmc::new(cfg.control.arm_smc).unwrap();
+    let chassis = ChassisSmc::new(cfg.control.chassis_smc).unwrap();
     let t = 0.5 * (plan.timing[0].t_pass_start + plan.timing[0].t_pass_end);
     let gauge = model.chassis.track_gauge;
     c.bench_function(

@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
+use crate::control_loop::metrics::Xyz;
 use crate::mission::{Ending, Mission, Outcome};
-use crate::modelsim::metrics::Xyz;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -83,7 +83,7 @@ pub struct ChassisTracking {
     pub max_e3_deg: f64,
     /// When the errors entered `settle_band` for the rest of Stage I (null: never).
     pub settle_s: Option<f64>,
-    pub settle_band: crate::modelsim::SettleBand,
+    pub settle_band: crate::control_loop::SettleBand,
     /// The largest measured sideslip angle (°): how far the chassis drifted off its heading.
     pub max_sideslip_deg: f64,
 }

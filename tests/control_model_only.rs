@@ -3,9 +3,9 @@
 //! `cargo test --release --test control_model_only -- --nocapture` prints the tables.
 
 use firetwin::control::{ArmSmcGains, ChassisSmcGains};
+use firetwin::control_loop::{run, ControlMetrics, LoopConfig, Plant, RunLog, PAPER_20A};
 use firetwin::modelsim::{
-    model_plant, run, run_model_only, ControlMetrics, DisturbanceSignal, Disturbances, ModelPlant,
-    ModelRunConfig, Plant, RunLog, PAPER_20A,
+    model_plant, run_model_only, DisturbanceSignal, Disturbances, ModelPlant, ModelRunConfig,
 };
 use firetwin::plan::{ChassisStart, Footprint, Stage1Config, Stage1Plan};
 use firetwin::robot::{ArmDynamics, RobotModel, DEFAULT_URDF};
@@ -83,7 +83,7 @@ fn stage1_20a_from_the_papers_start() {
     // The lag: s1 = ė1 + k1 e1 starts at V and decays at Q1, so e1(t) ≈
     // V/(Q1 − k1)·(e^{−k1 t} − e^{−Q1 t}), whose peak is the figure below. P1 and the
     // disturbance only shave it.
-    let g = &cfg.chassis_smc;
+    let g = &cfg.control.chassis_smc;
     let (v, q, k) = (0.88, g.q1, g.k1);
     let r = k / q;
     let peak = v / (q - k) * (r.powf(k / (q - k)) - r.powf(q / (q - k)));
@@ -101,7 +101,7 @@ fn stage1_20a_from_the_papers_start() {
         .samples
         .iter()
         .rev()
-        .find(|s| s.e[0].abs() > cfg.settle_band.e1_m)
+        .find(|s| s.e[0].abs() > cfg.control.settle_band.e1_m)
         .map(|s| s.t)
         .unwrap();
     assert!(e1_settle < 0.45, "e1 settles at {e1_settle}");
@@ -161,10 +161,10 @@ fn s_reaches_the_boundary_layer_and_stays_under_bounded_disturbance() {
     for seed in [1, 2, 3] {
         let cfg = ModelRunConfig {
             disturbances: Disturbances {
-                seed,
                 chassis_max: [gains.p1, gains.p2],
                 ..Default::default()
             },
+            seed,
             initial_q_error_rad: [0.02, -0.02, 0.02, 0.01],
             ..Default::default()
         };
@@ -210,7 +210,7 @@ fn s_reaches_the_boundary_layer_and_stays_under_bounded_disturbance() {
 fn a_disturbance_beyond_the_bound_pushes_s_out_of_the_layer() {
     let model = model();
     let cfg = ModelRunConfig::default();
-    let g = cfg.chassis_smc;
+    let g = cfg.control.chassis_smc;
     let plan = Stage1Plan::new(&model, &CRIB_20A, &stage(ChassisStart::FromRest)).unwrap();
     let declared = model_plant(&model, &plan, &cfg).unwrap().sense();
     let strong = Disturbances {
@@ -226,11 +226,11 @@ fn a_disturbance_beyond_the_bound_pushes_s_out_of_the_layer() {
         declared.chassis,
         declared.q,
         declared.qd,
-        DisturbanceSignal::new(&strong, plan.duration() + 1.0),
+        DisturbanceSignal::new(&strong, cfg.seed, plan.duration() + 1.0),
         Some(model.limits.tau_max),
         1,
     );
-    let m = run(&model, &plan, &cfg, &mut plant)
+    let m = run(&model, &plan, &cfg.control, &mut plant)
         .unwrap()
         .metrics(&model);
     let sl = &m.sliding;
@@ -251,13 +251,16 @@ fn the_boundary_layer_removes_the_chattering_of_the_sign_function() {
     let model = model();
     let layer = ModelRunConfig::default();
     let sign = ModelRunConfig {
-        arm_smc: ArmSmcGains {
-            boundary_layer: [0.0; 4],
-            ..Default::default()
-        },
-        chassis_smc: ChassisSmcGains {
-            boundary_layer: [0.0; 2],
-            sign_width_e1_m: 0.0,
+        control: LoopConfig {
+            arm_smc: ArmSmcGains {
+                boundary_layer: [0.0; 4],
+                ..Default::default()
+            },
+            chassis_smc: ChassisSmcGains {
+                boundary_layer: [0.0; 2],
+                sign_width_e1_m: 0.0,
+                ..Default::default()
+            },
             ..Default::default()
         },
         ..Default::default()
@@ -314,8 +317,11 @@ fn the_boundary_layer_removes_the_chattering_of_the_sign_function() {
 fn the_papers_sgn_e1_throws_s1_out_of_its_layer() {
     let model = model();
     let paper = ModelRunConfig {
-        chassis_smc: ChassisSmcGains {
-            sign_width_e1_m: 0.0,
+        control: LoopConfig {
+            chassis_smc: ChassisSmcGains {
+                sign_width_e1_m: 0.0,
+                ..Default::default()
+            },
             ..Default::default()
         },
         initial_error: [0.0, 0.01, 0.0],
@@ -354,10 +360,7 @@ fn runs_are_deterministic_and_the_seed_matters() {
     let b = run_20a(&model, ChassisStart::FromRest, &cfg);
     assert_eq!(a.samples, b.samples);
     let other = ModelRunConfig {
-        disturbances: Disturbances {
-            seed: cfg.disturbances.seed + 1,
-            ..cfg.disturbances
-        },
+        seed: cfg.seed + 1,
         ..cfg
     };
     let c = run_20a(&model, ChassisStart::FromRest, &other);
@@ -390,8 +393,8 @@ fn metrics_serialize_with_the_report_keys() {
     ] {
         assert!(json.pointer(path).is_some(), "{path} missing in {json}");
     }
-    // The config the scenario embeds reads back with its defaults.
-    let cfg: ModelRunConfig = toml::from_str("control_period_s = 0.001\n").unwrap();
-    assert_eq!(cfg, ModelRunConfig::default());
-    assert!(toml::from_str::<ModelRunConfig>("control_rate = 1000\n").is_err());
+    // The loop's settings read back with their defaults.
+    let cfg: LoopConfig = toml::from_str("control_period_s = 0.001\n").unwrap();
+    assert_eq!(cfg, LoopConfig::default());
+    assert!(toml::from_str::<LoopConfig>("control_rate = 1000\n").is_err());
 }

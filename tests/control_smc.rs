@@ -9,7 +9,8 @@ use firetwin::control::{
     ControlError, SideslipFeedForward, SlipModel, SpeedIntegrator, TrackSpeeds, TwistLoop,
     TwistLoopGains,
 };
-use firetwin::modelsim::{Disturbances, ModelRunConfig, ModelSimError};
+use firetwin::control_loop::LoopError;
+use firetwin::modelsim::{Disturbances, ModelRunConfig};
 use firetwin::plan::{ChassisReference, Footprint, JointReference, Stage1Config, Stage1Plan};
 use firetwin::robot::{ArmDynamics, RobotModel, DEFAULT_URDF};
 
@@ -232,7 +233,7 @@ fn p_must_dominate_the_disturbance() {
         ..Default::default()
     };
     let err = cfg.validate().unwrap_err();
-    assert!(matches!(err, ModelSimError::Control(_)), "{err:?}");
+    assert!(matches!(err, LoopError::Control(_)), "{err:?}");
 }
 
 #[test]
@@ -252,8 +253,11 @@ fn gains_come_from_toml_with_defaults_and_checks() {
         k: [2.0, -1.0, 2.0, 2.0],
         ..Default::default()
     };
+    // The gains name their own fields; the reader says where the table sits.
     let err = ArmSmc::new(bad).unwrap_err();
-    assert!(err.to_string().contains("arm.smc.k[1]"), "{err}");
+    assert!(err.to_string().starts_with("k[1] = -1"), "{err}");
+    let err = err.in_section("arm.smc");
+    assert!(err.to_string().starts_with("arm.smc.k[1] = -1"), "{err}");
     let bad = ChassisSmcGains {
         boundary_layer: [0.01, f64::NAN],
         ..Default::default()

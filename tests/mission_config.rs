@@ -68,7 +68,7 @@ fn scenario_with_top(keys: &str) -> (tempfile::TempDir, std::path::PathBuf) {
 /// controllers' Eq. 7 and the plan's torque check all take it from the scenario.
 #[test]
 fn gravity_comes_from_the_scenario_for_both_plants_and_the_controllers() {
-    use firetwin::modelsim::{Controllers, Plant};
+    use firetwin::control_loop::{Controllers, Plant};
     use firetwin::robot::{ArmDynamics, GRAVITY};
     let g = 3.71;
     let (_dir, file) = scenario_with_top(&format!("gravity_mps2 = {g}"));

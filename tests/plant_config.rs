@@ -226,13 +226,13 @@ fn crib_stand_in_has_the_standard_dimensions() {
     assert_eq!(crib.center_m, [3.0, 1.0, hz]);
 }
 
-/// The physics plant behind the control loop's `modelsim::Plant` interface: the same
+/// The physics plant behind the control loop's `control_loop::Plant` interface: the same
 /// readings, `dt` a whole number of control periods, saturated torques reported, and a bad
 /// command stops the plant with the error kept.
 #[test]
 fn the_control_loop_drives_the_physics_plant_through_its_trait() {
     use firetwin::control::TrackSpeeds;
-    use firetwin::modelsim::{Actuation, Plant as LoopPlant};
+    use firetwin::control_loop::{Actuation, Plant as LoopPlant};
     let model = model();
     let mut plant = Plant::new(&model, &PlantConfig::default(), &InitialState::default()).unwrap();
     let tau_max = Vector4::from(model.limits.tau_max);

@@ -26,8 +26,8 @@
 //! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
 //! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
 
+use firetwin::control_loop::{run, ControlMetrics, RunLog, PAPER_20A};
 use firetwin::mission::{physics, Mission};
-use firetwin::modelsim::{run, ControlMetrics, RunLog, PAPER_20A};
 use firetwin::plan::ArmPhase;
 
 /// Largest |e2| (m) and |e3| (rad) where the reference is straight (w_R = 0), and the

@@ -6,12 +6,12 @@
 //! is neither a scenario, an expect file nor a folder). With `--bless` the regression values
 //! are rewritten from the run and the exit code is 1 only if a specification limit is broken.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use super::CliError;
-use crate::check::{self, bless, junit, FigureCheck, Status};
+use firetwin::check::{self, bless, junit, FigureCheck, Status};
 
 /// The shipped scenarios.
 pub const DEFAULT_DIR: &str = "scenarios";
@@ -31,25 +31,16 @@ pub struct Args {
     pub jobs: Option<usize>,
     /// Check only this plant's expectations (default: every plant each file names)
     #[arg(long, value_enum)]
-    pub plant: Option<crate::mission::physics::PlantKind>,
+    pub plant: Option<firetwin::mission::physics::PlantKind>,
     /// No closing line on stderr
     #[arg(long)]
     pub quiet: bool,
 }
 
-fn default_dir() -> PathBuf {
-    let local = PathBuf::from(DEFAULT_DIR);
-    if local.is_dir() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_DIR)
-    }
-}
-
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let jobs = super::jobs(args.jobs)?;
     let paths = if args.paths.is_empty() {
-        vec![default_dir()]
+        vec![super::defaults::shipped(DEFAULT_DIR)?]
     } else {
         args.paths.clone()
     };

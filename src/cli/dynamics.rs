@@ -6,8 +6,8 @@ use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 
 use super::{load_robot, outln, parse_numbers, print_json, CliError};
-use crate::robot::kinematics::Q_NAMES;
-use crate::robot::ArmDynamics;
+use firetwin::robot::kinematics::Q_NAMES;
+use firetwin::robot::ArmDynamics;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

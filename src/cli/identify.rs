@@ -1,12 +1,12 @@
 //! `firetwin identify-slip [SCENARIO] [--out FILE]`: the chassis' slip model from steady
-//! circles on the Rapier plant (see [`crate::sim::identify`]).
+//! circles on the Rapier plant (see [`firetwin::sim::identify`]).
 
 use std::path::PathBuf;
 
 use super::CliError;
-use crate::mission::{physics, Mission};
-use crate::scenario::Scenario;
-use crate::sim::identify::{identify_slip, SlipFile, RADII_M, SPEEDS_MPS};
+use firetwin::mission::{physics, Mission};
+use firetwin::scenario::Scenario;
+use firetwin::sim::identify::{identify_slip, SlipFile, RADII_M, SPEEDS_MPS};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -19,17 +19,18 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let path = super::run::scenario_path(args.scenario.as_deref());
+    let path = super::run::scenario_path(args.scenario.as_deref())?;
     // The scenario's own slip model is not read: it may be the file being made.
     let text = std::fs::read(&path).map_err(|source| {
-        crate::mission::MissionError::Scenario(crate::scenario::ScenarioError::Io {
+        firetwin::mission::MissionError::Scenario(firetwin::scenario::ScenarioError::Io {
             file: path.clone(),
             source,
         })
     })?;
-    let text = crate::scenario::decode(&path, &text).map_err(crate::mission::MissionError::from)?;
-    let scenario = Scenario::parse(&path, text).map_err(crate::mission::MissionError::from)?;
-    let model = crate::robot::RobotModel::load(scenario.urdf_path(&path))?;
+    let text =
+        firetwin::scenario::decode(&path, &text).map_err(firetwin::mission::MissionError::from)?;
+    let scenario = Scenario::parse(&path, text).map_err(firetwin::mission::MissionError::from)?;
+    let model = firetwin::robot::RobotModel::load(scenario.urdf_path(&path))?;
     let mission = Mission::from_parts(scenario, &path, model)?;
     let config = physics::plant_config(&mission);
     eprintln!(

@@ -6,8 +6,8 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::{load_robot, outln, parse_numbers, print_json, CliError};
-use crate::robot::kinematics::Q_NAMES;
-use crate::robot::{ArmGeometry, ArmLimits, ChassisGeometry, RobotModel, Workspace};
+use firetwin::robot::kinematics::Q_NAMES;
+use firetwin::robot::{ArmGeometry, ArmLimits, ChassisGeometry, RobotModel, Workspace};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

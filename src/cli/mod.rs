@@ -2,6 +2,7 @@
 //! 2 bad input or usage.
 
 mod check;
+mod defaults;
 mod dynamics;
 mod identify;
 mod inspect;
@@ -15,7 +16,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::robot::{RobotModel, DEFAULT_URDF};
+use firetwin::robot::{RobotModel, DEFAULT_URDF};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -55,19 +56,19 @@ pub enum Command {
 #[derive(Debug, thiserror::Error)]
 pub enum CliError {
     #[error(transparent)]
-    Robot(#[from] crate::robot::RobotError),
+    Robot(#[from] firetwin::robot::RobotError),
     #[error(transparent)]
-    Mission(#[from] crate::mission::MissionError),
+    Mission(#[from] firetwin::mission::MissionError),
     #[error(transparent)]
-    Record(#[from] crate::record::RecordError),
+    Record(#[from] firetwin::record::RecordError),
     #[error(transparent)]
-    Check(#[from] crate::check::CheckError),
+    Check(#[from] firetwin::check::CheckError),
     #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
+    Sweep(#[from] firetwin::sweep::SweepError),
     #[error(transparent)]
-    Rate(#[from] crate::rate::RateError),
+    Rate(#[from] firetwin::rate::RateError),
     #[error(transparent)]
-    Optimize(#[from] crate::optimize::OptimizeError),
+    Optimize(#[from] firetwin::optimize::OptimizeError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
     #[error("cannot write to stdout: {0}")]
@@ -94,22 +95,17 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
     }
 }
 
-/// The URDF to use: the one given, else the shipped one (from the working directory, or
-/// from the source tree this binary was built from).
-pub fn urdf_path(given: Option<&Path>) -> PathBuf {
-    if let Some(p) = given {
-        return p.to_path_buf();
-    }
-    let local = PathBuf::from(DEFAULT_URDF);
-    if local.exists() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_URDF)
+/// The URDF to use: the one given, else the shipped one (from the current folder, or the
+/// built-in copy).
+pub fn urdf_path(given: Option<&Path>) -> Result<PathBuf, CliError> {
+    match given {
+        Some(p) => Ok(p.to_path_buf()),
+        None => defaults::shipped(DEFAULT_URDF),
     }
 }
 
 pub fn load_robot(given: Option<&Path>) -> Result<RobotModel, CliError> {
-    Ok(RobotModel::load(urdf_path(given))?)
+    Ok(RobotModel::load(urdf_path(given)?)?)
 }
 
 /// `--jobs N`: at least 1; without it, one per core.

@@ -13,8 +13,8 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{outln, CliError};
-use crate::optimize::trace::{Definition, Status, TraceFile};
-use crate::optimize::{best, Objective, Optimize, Settings};
+use firetwin::optimize::trace::{Definition, Status, TraceFile};
+use firetwin::optimize::{best, Objective, Optimize, Settings};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -41,9 +41,9 @@ pub struct Args {
     pub jobs: Option<usize>,
     /// The plant the missions run on (`model`: the paper's equations, for fast loops)
     #[arg(long, value_enum, default_value = "physics")]
-    pub plant: crate::mission::physics::PlantKind,
+    pub plant: firetwin::mission::physics::PlantKind,
     /// The tipping margin every design must keep (m; see `optimize::constraints`)
-    #[arg(long, value_name = "M", default_value_t = crate::optimize::MIN_TIP_MARGIN_M)]
+    #[arg(long, value_name = "M", default_value_t = firetwin::optimize::MIN_TIP_MARGIN_M)]
     pub min_tip_margin: f64,
     /// The trace: `.csv` or `.json`; the best URDF is written beside it as
     /// `STEM.best.urdf`
@@ -163,7 +163,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Some(b) if feasible => Some(
             problem
                 .urdf_for(&b.values)
-                .map_err(|p| CliError::Optimize(crate::optimize::OptimizeError::Solver(p)))?,
+                .map_err(|p| CliError::Optimize(firetwin::optimize::OptimizeError::Solver(p)))?,
         ),
         _ => None,
     };
@@ -171,9 +171,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(u) = &best_urdf {
         files.push((&urdf_file, u));
     }
-    crate::interrupt::write_all_atomically(&files).map_err(|(file, source)| CliError::Write {
-        file: file.to_path_buf(),
-        source,
+    firetwin::interrupt::write_all_atomically(&files).map_err(|(file, source)| {
+        CliError::Write {
+            file: file.to_path_buf(),
+            source,
+        }
     })?;
 
     let mut out = String::new();
@@ -205,7 +207,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         wall_s,
         s.jobs
     );
-    let show = |e: &crate::optimize::trace::Evaluation| {
+    let show = |e: &firetwin::optimize::trace::Evaluation| {
         let values: Vec<String> = problem
             .vary
             .iter()

@@ -13,8 +13,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::sweep::{formats, Format};
 use super::CliError;
-use crate::fire::FireClass;
-use crate::rate::{ladder, Rate, RungVerdict};
+use firetwin::fire::FireClass;
+use firetwin::rate::{ladder, Rate, RungVerdict};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ClassChoice {
@@ -51,21 +51,21 @@ pub struct Args {
     pub quiet: bool,
     /// Which plant the rungs run on (`model`: the paper's equations, for fast design loops)
     #[arg(long, value_enum, default_value = "physics")]
-    pub plant: crate::mission::physics::PlantKind,
+    pub plant: firetwin::mission::physics::PlantKind,
 }
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let outs = formats(&args.out)?;
     let jobs = super::jobs(args.jobs)?;
-    let path = super::run::scenario_path(args.scenario.as_deref());
+    let path = super::run::scenario_path(args.scenario.as_deref())?;
     let classes = match args.class {
         Some(ClassChoice::A) => vec![FireClass::A],
         Some(ClassChoice::B) => vec![FireClass::B],
         Some(ClassChoice::Both) => vec![FireClass::A, FireClass::B],
         // Without --class the scenario's own fire class chooses the ladder.
         None => vec![
-            crate::scenario::Scenario::load(&path)
-                .map_err(crate::sweep::SweepError::from)?
+            firetwin::scenario::Scenario::load(&path)
+                .map_err(firetwin::sweep::SweepError::from)?
                 .fire
                 .class,
         ],

@@ -7,18 +7,18 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
-use crate::fire::{Flame, ThermalImage};
-use crate::mission::physics::MissionPlant;
-use crate::mission::stage2::SprayStop;
-use crate::mission::timeline::Stage;
-use crate::mission::{Mission, Observer, StepView};
-use crate::record::{Recorder, Target};
-use crate::report::Report;
+use firetwin::fire::{Flame, ThermalImage};
+use firetwin::mission::physics::MissionPlant;
+use firetwin::mission::stage2::SprayStop;
+use firetwin::mission::timeline::Stage;
+use firetwin::mission::{Mission, Observer, StepView};
+use firetwin::record::{Recorder, Target};
+use firetwin::report::Report;
 
 /// The shipped class 20A scenario, the paper's case.
 pub const DEFAULT_SCENARIO: &str = "scenarios/class_20a.toml";
 
-pub use crate::mission::physics::PlantKind;
+pub use firetwin::mission::physics::PlantKind;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -40,7 +40,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
     /// Stream the recording to a running Rerun viewer
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::record::DEFAULT_VIEWER_URL)]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = firetwin::record::DEFAULT_VIEWER_URL)]
     pub connect: Option<String>,
 }
 
@@ -83,20 +83,15 @@ impl Observer for Watchers {
     }
 }
 
-pub fn scenario_path(given: Option<&Path>) -> PathBuf {
-    if let Some(p) = given {
-        return p.to_path_buf();
-    }
-    let local = PathBuf::from(DEFAULT_SCENARIO);
-    if local.exists() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENARIO)
+pub fn scenario_path(given: Option<&Path>) -> Result<PathBuf, CliError> {
+    match given {
+        Some(p) => Ok(p.to_path_buf()),
+        None => super::defaults::shipped(DEFAULT_SCENARIO),
     }
 }
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let path = scenario_path(args.scenario.as_deref());
+    let path = scenario_path(args.scenario.as_deref())?;
     let mission = Mission::prepare(&path)?;
     let bar = (!args.quiet).then(|| {
         let bar = ProgressBar::new((mission.scenario.time.max_sim_s * 1000.0) as u64);
@@ -161,9 +156,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::from(report.exit_code()))
 }
 
-/// Writes next to the target and renames (see [`crate::interrupt::write_atomically`]).
+/// Writes next to the target and renames (see [`firetwin::interrupt::write_atomically`]).
 pub fn write_atomically(file: &Path, text: &str) -> Result<(), CliError> {
-    crate::interrupt::write_atomically(file, text).map_err(|source| CliError::Write {
+    firetwin::interrupt::write_atomically(file, text).map_err(|source| CliError::Write {
         file: file.to_path_buf(),
         source,
     })

@@ -14,10 +14,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::outln;
 use super::run::write_atomically;
 use super::CliError;
-use crate::sweep::shard::{self, Shard};
-use crate::sweep::slurm::{self, ShardState};
-use crate::sweep::table::{Definition, RowVerdict, SweepFile};
-use crate::sweep::{Sweep, SweepError};
+use firetwin::sweep::shard::{self, Shard};
+use firetwin::sweep::slurm::{self, ShardState};
+use firetwin::sweep::table::{Definition, RowVerdict, SweepFile};
+use firetwin::sweep::{Sweep, SweepError};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -49,7 +49,7 @@ pub struct Args {
     /// Which plant the variants run on (`model`: the paper's equations, for fast design
     /// loops)
     #[arg(long, value_enum, default_value = "physics")]
-    pub plant: crate::mission::physics::PlantKind,
+    pub plant: firetwin::mission::physics::PlantKind,
     /// Do not run here: submit the sweep to Slurm as a job array of --shards tasks and a
     /// merge job, all files under DIR (the merged result in DIR/sweep.csv and
     /// DIR/sweep.json). Run the same command again to redo only the shards whose file is
@@ -166,7 +166,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     };
     write(&result, &outs)?;
     if let Some(file) = &args.rrd {
-        crate::record::sweep_chart::write(file, &result)?;
+        firetwin::record::sweep_chart::write(file, &result)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -57,13 +57,14 @@ impl ArmSmcGains {
     pub fn validate(&self) -> Result<(), ControlError> {
         for i in 0..4 {
             for (field, value, zero_ok) in [
-                ("arm.smc.lambda", self.lambda[i], false),
-                ("arm.smc.k", self.k[i], false),
-                ("arm.smc.boundary_layer", self.boundary_layer[i], true),
+                ("lambda", self.lambda[i], false),
+                ("k", self.k[i], false),
+                ("boundary_layer", self.boundary_layer[i], true),
             ] {
                 let ok = value.is_finite() && (value > 0.0 || (zero_ok && value == 0.0));
                 if !ok {
                     return Err(ControlError::Gain {
+                        section: None,
                         field,
                         index: i,
                         value,

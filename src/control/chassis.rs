@@ -79,7 +79,7 @@ use serde::{Deserialize, Serialize};
 use super::arm::sat;
 use super::error::ControlError;
 use super::slip::SlipModel;
-use crate::plan::path::wrap_angle;
+use crate::angle::wrap_angle;
 use crate::plan::ChassisReference;
 
 /// Gains of Eq. 8 and Eq. 10 (scenario `[chassis.smc]`).
@@ -165,17 +165,18 @@ impl ChassisSmcGains {
 
     pub fn validate(&self) -> Result<(), ControlError> {
         let positive = [
-            ("chassis.smc.k1", self.k1),
-            ("chassis.smc.k2", self.k2),
-            ("chassis.smc.k3", self.k3),
-            ("chassis.smc.q1", self.q1),
-            ("chassis.smc.q2", self.q2),
-            ("chassis.smc.p1", self.p1),
-            ("chassis.smc.p2", self.p2),
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("k3", self.k3),
+            ("q1", self.q1),
+            ("q2", self.q2),
+            ("p1", self.p1),
+            ("p2", self.p2),
         ];
         for (field, value) in positive {
             if !(value > 0.0 && value.is_finite()) {
                 return Err(ControlError::Gain {
+                    section: None,
                     field,
                     index: 0,
                     value,
@@ -184,13 +185,14 @@ impl ChassisSmcGains {
             }
         }
         let non_negative = [
-            ("chassis.smc.boundary_layer", 0, self.boundary_layer[0]),
-            ("chassis.smc.boundary_layer", 1, self.boundary_layer[1]),
-            ("chassis.smc.sign_width_e1_m", 0, self.sign_width_e1_m),
+            ("boundary_layer", 0, self.boundary_layer[0]),
+            ("boundary_layer", 1, self.boundary_layer[1]),
+            ("sign_width_e1_m", 0, self.sign_width_e1_m),
         ];
         for (field, index, value) in non_negative {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err(ControlError::Gain {
+                    section: None,
                     field,
                     index,
                     value,
@@ -200,7 +202,8 @@ impl ChassisSmcGains {
         }
         if !self.offset_l_m.is_finite() {
             return Err(ControlError::Gain {
-                field: "chassis.smc.offset_l_m",
+                section: None,
+                field: "offset_l_m",
                 index: 0,
                 value: self.offset_l_m,
                 expected: "a finite length",
@@ -216,6 +219,7 @@ impl ChassisSmcGains {
         for (i, (p, need)) in [self.p1, self.p2].into_iter().zip(need).enumerate() {
             if p < need {
                 return Err(ControlError::DisturbanceBound {
+                    section: None,
                     index: i + 1,
                     p,
                     needed: need,
@@ -436,25 +440,16 @@ impl Default for TwistLoopGains {
 impl TwistLoopGains {
     pub fn validate(&self) -> Result<(), ControlError> {
         let fields = [
-            ("chassis.twist_loop.kp", self.kp, "≥ 0", 0.0),
-            (
-                "chassis.twist_loop.ti_s",
-                self.ti_s,
-                "> 0",
-                f64::MIN_POSITIVE,
-            ),
-            ("chassis.twist_loop.i_max", self.i_max, "≥ 0", 0.0),
-            (
-                "chassis.twist_loop.leash",
-                self.leash,
-                "> 0",
-                f64::MIN_POSITIVE,
-            ),
+            ("kp", self.kp, "≥ 0", 0.0),
+            ("ti_s", self.ti_s, "> 0", f64::MIN_POSITIVE),
+            ("i_max", self.i_max, "≥ 0", 0.0),
+            ("leash", self.leash, "> 0", f64::MIN_POSITIVE),
         ];
         for (field, values, expected, min) in fields {
             for (index, value) in values.into_iter().enumerate() {
                 if !(value >= min && value.is_finite()) {
                     return Err(ControlError::Gain {
+                        section: None,
                         field,
                         index,
                         value,
@@ -465,7 +460,8 @@ impl TwistLoopGains {
         }
         if !(self.track_accel_mps2 >= 0.0 && self.track_accel_mps2.is_finite()) {
             return Err(ControlError::Gain {
-                field: "chassis.twist_loop.track_accel_mps2",
+                section: None,
+                field: "track_accel_mps2",
                 index: 0,
                 value: self.track_accel_mps2,
                 expected: "≥ 0",

@@ -109,6 +109,7 @@ impl SlipModel {
             .chain(&self.y_right_m);
         if let Some(bad) = all.copied().find(|v| !v.is_finite()) {
             return Err(ControlError::Gain {
+                section: None,
                 field,
                 index: 0,
                 value: bad,
@@ -119,6 +120,7 @@ impl SlipModel {
         // kinematics would ask both belts to run the same way for a turn in place.
         if !(self.y_left_m[0] > 0.0 && self.y_right_m[0] < 0.0) {
             return Err(ControlError::Gain {
+                section: None,
                 field,
                 index: 0,
                 value: self.y_left_m[0] - self.y_right_m[0],

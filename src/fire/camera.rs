@@ -16,6 +16,7 @@
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::{check_min, check_range, FireError, FireField, HitTarget, TestFire};
@@ -221,23 +222,16 @@ impl ThermalCamera {
         }
         if c.noise_std_k > 0.0 || c.dropout_prob > 0.0 {
             let (sigma, p) = (c.noise_std_k, c.dropout_prob);
-            let mut spare: Option<f64> = None;
             for t in img.temp_k.iter_mut() {
-                if p > 0.0 && self.rng.random_bool(p) {
-                    *t = f32::NAN;
-                    continue;
-                }
-                if sigma > 0.0 {
-                    let z = match spare.take() {
-                        Some(z) => z,
-                        None => {
-                            let (a, b) = gaussian_pair(&mut self.rng);
-                            spare = Some(b);
-                            a
-                        }
-                    };
-                    *t = (*t as f64 + sigma * z) as f32;
-                }
+                // Both draws at every pixel whatever the settings, so that switching dropout
+                // on does not shift the noise, nor the noise the dropout.
+                let dropped = self.rng.random::<f64>() < p;
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                *t = if dropped {
+                    f32::NAN
+                } else {
+                    (*t as f64 + sigma * z) as f32
+                };
             }
         }
         Ok(img)
@@ -335,16 +329,6 @@ pub fn detect_flames_in_frames(
     detect_flames(&fused, fire, opts)
 }
 
-/// Two independent standard normal samples (Box–Muller).
-fn gaussian_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
-    // u1 in (0, 1]: never ln(0).
-    let u1 = 1.0 - rng.random::<f64>();
-    let u2 = rng.random::<f64>();
-    let r = (-2.0 * u1.ln()).sqrt();
-    let a = std::f64::consts::TAU * u2;
-    (r * a.cos(), r * a.sin())
-}
-
 /// Pixel connectivity of a hot spot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -405,7 +389,8 @@ pub struct Flame {
     pub centroid_px: (f64, f64),
 }
 
-/// Hot spots of a frame: pixels above the threshold (NaN never is), grouped into connected
+/// Hot spots of a frame: pixels above the threshold (a dropped pixel by its neighbours'
+/// vote), grouped into connected
 /// components, each located by casting the ray through its centroid against the fire. If that
 /// ray does not land within the component's range of depths (±0.25 m), e.g. when a component
 /// wraps around a crib edge, the mean of the component's own pixel hit points is used instead.
@@ -413,10 +398,6 @@ pub struct Flame {
 pub fn detect_flames(image: &ThermalImage, fire: &TestFire, opts: &HotSpotOptions) -> Vec<Flame> {
     let (w, h) = (image.width as usize, image.height as usize);
     let threshold = opts.threshold_k;
-    let hot = |k: usize| image.temp_k[k] as f64 > threshold;
-    let mut label = vec![false; w * h];
-    let mut stack = Vec::new();
-    let mut flames = Vec::new();
     let offsets: &[(i64, i64)] = match opts.connectivity {
         Connectivity::Four => &[(1, 0), (-1, 0), (0, 1), (0, -1)],
         Connectivity::Eight => &[
@@ -430,6 +411,32 @@ pub fn detect_flames(image: &ThermalImage, fire: &TestFire, opts: &HotSpotOption
             (-1, -1),
         ],
     };
+    let neighbours = |k: usize| {
+        let (u, v) = ((k % w) as i64, (k / w) as i64);
+        offsets.iter().filter_map(move |&(du, dv)| {
+            let (uu, vv) = (u + du, v + dv);
+            (uu >= 0 && vv >= 0 && uu < w as i64 && vv < h as i64)
+                .then(|| vv as usize * w + uu as usize)
+        })
+    };
+    // A dropped pixel (NaN) is replaced by its neighbours' vote, as a thermal camera's
+    // bad-pixel replacement does: hot when most of its valid neighbours are, so that dropouts
+    // do not cut a flame into pieces.
+    let above = |k: usize| image.temp_k[k] as f64 > threshold;
+    let hot_mask: Vec<bool> = (0..w * h)
+        .map(|k| {
+            if !image.temp_k[k].is_nan() {
+                return above(k);
+            }
+            let valid = neighbours(k).filter(|&kk| !image.temp_k[kk].is_nan());
+            let (n, hot) = valid.fold((0, 0), |(n, hot), kk| (n + 1, hot + above(kk) as usize));
+            2 * hot > n
+        })
+        .collect();
+    let hot = |k: usize| hot_mask[k];
+    let mut label = vec![false; w * h];
+    let mut stack = Vec::new();
+    let mut flames = Vec::new();
     for start in 0..w * h {
         if label[start] || !hot(start) {
             continue;
@@ -454,12 +461,7 @@ pub fn detect_flames(image: &ThermalImage, fire: &TestFire, opts: &HotSpotOption
                 sum_p += (o + d.into_inner() * r).coords;
                 n_p += 1;
             }
-            for &(du, dv) in offsets {
-                let (uu, vv) = (u as i64 + du, v as i64 + dv);
-                if uu < 0 || vv < 0 || uu >= w as i64 || vv >= h as i64 {
-                    continue;
-                }
-                let kk = vv as usize * w + uu as usize;
+            for kk in neighbours(k) {
                 if !label[kk] && hot(kk) {
                     label[kk] = true;
                     stack.push(kk);

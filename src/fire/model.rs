@@ -9,6 +9,10 @@
 
 use super::{check_min, check_range, FireClass, FireError};
 
+/// A re-ignition hold (s; EN 3 asks 180 s for class A): at most an hour, as it is simulated
+/// in 0.1 s steps after the mission (`time.hold_s`, `fire.model.hold_s`).
+pub const HOLD_S: (f64, f64) = (0.0, 3600.0);
+
 calibration! {
     /// Burning, cooling and re-ignition calibration of a test fire (per class defaults:
     /// [`FireModel::for_class`]).
@@ -187,7 +191,7 @@ impl FireModel {
             "a finite time >= 0 s",
         )?;
         // The hold is simulated in 0.1 s steps after the mission: bounded as `time.hold_s`.
-        if !(self.hold_s >= 0.0 && self.hold_s <= crate::mission::HOLD_S.1) {
+        if !(self.hold_s >= 0.0 && self.hold_s <= HOLD_S.1) {
             return Err(FireError::InvalidParameter {
                 field: "fire.model.hold_s",
                 value: self.hold_s,

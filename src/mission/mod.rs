@@ -17,14 +17,12 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3, Vector4};
 
+use crate::control_loop::{ControlMetrics, Controllers, LoopConfig, Plant, RunLog, Sample, Sensed};
 use crate::fire::{
     detect_flames, detect_flames_in_frames, AgentEffect, FireField, FireModel, Flame, Spray,
     TestFire, ThermalCamera, ThermalImage,
 };
-use crate::modelsim::{
-    ControlMetrics, Controllers, DisturbanceSignal, ModelPlant, ModelRunConfig, Plant, RunLog,
-    Sample, Sensed,
-};
+use crate::modelsim::{DisturbanceSignal, ModelPlant};
 use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
 use crate::robot::RobotModel;
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
@@ -107,9 +105,9 @@ pub struct Mission {
     pub agent_effect: AgentEffect,
     pub stage1: Stage1Plan,
     pub top_spray: AimedSpray,
-    pub run_config: ModelRunConfig,
+    pub run_config: LoopConfig,
     /// The same for the Rapier plant (with the chassis' skid factor).
-    pub physics_run_config: ModelRunConfig,
+    pub physics_run_config: LoopConfig,
     /// Agent mass flow while the valve is open (charge / discharge time).
     pub flow_kg_s: f64,
 }
@@ -187,9 +185,8 @@ pub const MAX_SIM_S: f64 = 3600.0;
 pub const CONTROL_PERIOD_S: (f64, f64) = (1e-4, 0.01);
 /// `time.fire_period_s` (s): a whole multiple of the control period, at most 1 s.
 pub const MAX_FIRE_PERIOD_S: f64 = 1.0;
-/// `time.hold_s` (s): the re-ignition hold (EN 3 asks 180 s for class A); it is simulated in
-/// 0.1 s steps after the mission.
-pub const HOLD_S: (f64, f64) = (0.0, 3600.0);
+/// `time.hold_s` (s): as the fire model's own hold.
+pub use crate::fire::HOLD_S;
 /// `record.rate_3d_hz` (Hz).
 pub const RATE_3D_HZ: (f64, f64) = (0.1, 1000.0);
 /// `record.thermal_hz` (Hz; 0: frames at the looks only).
@@ -471,22 +468,19 @@ impl Mission {
         )
         .arriving(stage1.chassis.clone(), stage1.k[4].t)
         .without_return();
-        let run_config = ModelRunConfig {
+        let run_config = LoopConfig {
             control_period_s: t.control_period_s,
             arm_smc: scenario.arm.smc,
             chassis_smc: scenario.chassis.smc,
             payload_kg,
             gravity_mps2: scenario.gravity_mps2,
-            // The scenario's bounds, so that the chassis gains are checked against what the
-            // model-only plant will inject (not the default bounds).
-            disturbances: scenario.disturbances.with_seed(scenario.seed),
-            ..ModelRunConfig::default()
+            ..LoopConfig::default()
         };
         // The slip model belongs to the tracked chassis; the model-only plant (Eq. 9) has no
         // slip and gets its accelerations directly.
         // The Rapier plant's chassis has its own gains, and the twist loop ramps the tracks
         // at the plant's drive limit.
-        let mut physics_run_config = ModelRunConfig {
+        let mut physics_run_config = LoopConfig {
             slip: scenario.robot.slip,
             chassis_smc: scenario.chassis.physics_smc,
             twist_loop: scenario.chassis.twist_loop,
@@ -499,19 +493,38 @@ impl Mission {
             .map_err(|message| invalid(file, message))?;
         scenario
             .disturbances
-            .with_seed(scenario.seed)
             .validate()
-            .map_err(|e| invalid(file, e.to_string()))?;
-        run_config
-            .validate()
-            .map_err(|e| invalid(file, e.to_string()))?;
-        // The gain checks name `chassis.smc`; these gains come from `chassis.physics_smc`.
-        physics_run_config.validate().map_err(|e| {
-            invalid(
-                file,
-                e.to_string().replace("chassis.smc", "chassis.physics_smc"),
-            )
-        })?;
+            .map_err(|e| invalid(file, e.in_section("disturbances").to_string()))?;
+        // Each gain table named where it sits in the scenario.
+        let control = |checked: Result<(), crate::control::ControlError>, section: &str| {
+            checked.map_err(|e| invalid(file, e.in_section(section).to_string()))
+        };
+        control(scenario.arm.smc.validate(), "arm.smc")?;
+        for (gains, section) in [
+            (&scenario.chassis.smc, "chassis.smc"),
+            (&scenario.chassis.physics_smc, "chassis.physics_smc"),
+        ] {
+            control(gains.validate(), section)?;
+            // Eq. 11 against the bounds the model-only plant injects.
+            control(
+                gains.check_disturbance_bound(scenario.disturbances.chassis_max),
+                section,
+            )?;
+        }
+        control(
+            physics_run_config.twist_loop.validate(),
+            "chassis.twist_loop",
+        )?;
+        if let Some(slip) = &scenario.robot.slip {
+            control(slip.validate("slip_model"), "chassis")?;
+        }
+        // What is left to check is the loop's own (period, payload, gravity), from the
+        // scenario's checked values.
+        for config in [&run_config, &physics_run_config] {
+            config
+                .validate()
+                .map_err(|e| invalid(file, e.to_string()))?;
+        }
         let flow_kg_s =
             scenario.extinguisher.charge_kg.0 / scenario.extinguisher.discharge_time_s.0;
         Ok(Self {
@@ -533,7 +546,7 @@ impl Mission {
     pub fn model_plant(&self) -> ModelPlant {
         let start = self.stage1.chassis_reference(0.0);
         ModelPlant::new(
-            crate::modelsim::dynamics(&self.model, &self.run_config),
+            crate::control_loop::dynamics(&self.model, &self.run_config),
             crate::control::ChassisState {
                 x: start.x,
                 y: start.y,
@@ -544,7 +557,8 @@ impl Mission {
             self.stage1.q_carry,
             Vector4::zeros(),
             DisturbanceSignal::new(
-                &self.scenario.disturbances.with_seed(self.scenario.seed),
+                &self.scenario.disturbances,
+                self.scenario.seed,
                 self.scenario.time.max_sim_s + 1.0,
             ),
             Some(
@@ -572,7 +586,7 @@ impl Mission {
     pub fn run<P: Plant>(
         &self,
         plant: &mut P,
-        config: &ModelRunConfig,
+        config: &LoopConfig,
         observer: &mut dyn Observer,
     ) -> Outcome {
         Runner::new(self, plant, config, observer).run()
@@ -603,7 +617,7 @@ struct Runner<'a, P: Plant> {
     ending: Option<Ending>,
     last_reference: ChassisReference,
     /// The configuration the controllers were set up with (logged with the samples).
-    config: ModelRunConfig,
+    config: LoopConfig,
     sensors: faults::FaultySensors,
 }
 
@@ -611,7 +625,7 @@ impl<'a, P: Plant> Runner<'a, P> {
     fn new(
         m: &'a Mission,
         plant: &'a mut P,
-        config: &ModelRunConfig,
+        config: &LoopConfig,
         observer: &'a mut dyn Observer,
     ) -> Self {
         let dt = m.scenario.time.control_period_s;

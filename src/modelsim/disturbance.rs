@@ -10,13 +10,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::error::ModelSimError;
+use crate::control_loop::LoopError;
 
-/// Disturbance bounds and their seed (scenario `[disturbances]`).
+/// Disturbance bounds (scenario `[disturbances]`; the seed is the run's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Disturbances {
-    pub seed: u64,
     /// f_m1 (m/s²) and f_m2 (rad/s²) of Eq. 9. Design assumption: 0.2 m/s² is ≈ 140 N on the
     /// 700 kg robot (rolling-resistance and slope changes of 1–2 %); 0.3 rad/s² is ≈ 75 N·m of
     /// unmodelled yaw moment on its ≈ 250 kg·m².
@@ -35,7 +34,6 @@ pub struct Disturbances {
 impl Default for Disturbances {
     fn default() -> Self {
         Self {
-            seed: 7165,
             chassis_max: [0.2, 0.3],
             arm_max_nm: [3.0, 3.0, 3.0, 0.015],
             knot_s: 0.05,
@@ -54,21 +52,21 @@ impl Disturbances {
         }
     }
 
-    pub fn validate(&self) -> Result<(), ModelSimError> {
-        let chassis = self.chassis_max.map(|v| ("disturbances.chassis_max", v));
-        let arm = self.arm_max_nm.map(|v| ("disturbances.arm_max_nm", v));
+    pub fn validate(&self) -> Result<(), LoopError> {
+        let chassis = self.chassis_max.map(|v| ("chassis_max", v));
+        let arm = self.arm_max_nm.map(|v| ("arm_max_nm", v));
         for (field, value) in chassis.into_iter().chain(arm) {
             if !(value >= 0.0 && value.is_finite()) {
-                return Err(ModelSimError::Invalid {
-                    field,
+                return Err(LoopError::Invalid {
+                    field: field.into(),
                     value,
                     expected: "a finite bound ≥ 0",
                 });
             }
         }
         if !(self.knot_s > 0.0 && self.knot_s.is_finite()) {
-            return Err(ModelSimError::Invalid {
-                field: "disturbances.knot_s",
+            return Err(LoopError::Invalid {
+                field: "knot_s".into(),
                 value: self.knot_s,
                 expected: "a finite interval > 0 s",
             });
@@ -88,8 +86,8 @@ pub struct DisturbanceSignal {
 }
 
 impl DisturbanceSignal {
-    pub fn new(cfg: &Disturbances, duration: f64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    pub fn new(cfg: &Disturbances, seed: u64, duration: f64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let max: [f64; CHANNELS] = [
             cfg.chassis_max[0],
             cfg.chassis_max[1],

@@ -1,15 +1,14 @@
 //! The model-only mode: the paper's own equations as the plant — Eq. 5 for the arm
 //! (q̈ = M⁻¹(τ − C q̇ − G)) and Eq. 9 for the chassis (ż − ż_R = u − f, with Ẋ = v cos φ,
 //! Ẏ = v sin φ, φ̇ = w), integrated with RK4, no physics engine. It runs Stage I's plan with
-//! both sliding-mode controllers and measures what the paper reports, so the physics run can be
-//! put beside it.
+//! both sliding-mode controllers through the loop of [`crate::control_loop`] and measures what
+//! the paper reports, so the physics run can be put beside it.
 //!
 //! | module | owns |
 //! |---|---|
-//! | [`plant`] | the [`Plant`] trait the loop drives (the Rapier plant implements it too) and [`ModelPlant`] |
+//! | [`plant`] | [`ModelPlant`], the loop's [`crate::control_loop::Plant`] for Eq. 5 + Eq. 9 |
 //! | [`disturbance`] | seeded bounded disturbances f (Eq. 9) and τ_d (Eq. 5) |
-//! | [`mod@run`] | the control loop, [`ModelRunConfig`], the log |
-//! | [`metrics`] | [`ControlMetrics`]: errors, settle time, torques, timing, chattering, the paper's figures |
+//! | [`mod@run`] | [`ModelRunConfig`] and the model-only runs of Stage I |
 //!
 //! ```no_run
 //! use firetwin::modelsim::{stage1_metrics, ModelRunConfig};
@@ -24,16 +23,9 @@
 //! ```
 
 pub mod disturbance;
-pub mod error;
-pub mod metrics;
 pub mod plant;
 pub mod run;
 
 pub use disturbance::{DisturbanceSignal, Disturbances};
-pub use error::ModelSimError;
-pub use metrics::{ControlMetrics, PaperFigures, SettleBand, PAPER_20A};
-pub use plant::{Actuation, BodyView, ContactView, ModelPlant, Plant, Sensed};
-pub use run::{
-    dynamics, model_plant, run, run_model_only, stage1_metrics, Controllers, ModelRunConfig,
-    RunLog, Sample,
-};
+pub use plant::ModelPlant;
+pub use run::{model_plant, run_model_only, stage1_metrics, ModelRunConfig};

@@ -1,20 +1,7 @@
-//! The interface between the control loop and a plant, and the model-only plant: Eq. 5 for
-//! the arm and Eq. 9 with the unicycle kinematics for the chassis, integrated with RK4.
+//! The model-only plant: Eq. 5 for the arm and Eq. 9 with the unicycle kinematics for the
+//! chassis, integrated with RK4, behind the loop's [`Plant`] interface.
 //!
-//! # How the physics plant plugs in
-//!
-//! The loop in [`super::run()`] talks to any [`Plant`]: once per control period it reads
-//! [`Plant::sense`] (chassis pose and twist, joint angles and rates in paper coordinates),
-//! computes both controllers, and hands [`Actuation`] to [`Plant::step`], which must advance
-//! the plant by exactly that period. The Rapier plant of `src/sim/` implements the same trait:
-//! `sense` reads its sensors (with their noise), `step` applies `tau` through S to the URDF
-//! joints (saturating at the effort limits and reporting what it applied in
-//! [`Plant::applied_tau`]), sends `tracks` to its track motor model and runs its substeps.
-//! It ignores `chassis_accel`, which only the model-only plant consumes (Eq. 9 is an
-//! acceleration-level model); the track speeds are the same command integrated once and
-//! closed on the measured twist ([`crate::control::TwistLoop`]).
-//!
-//! # What the model-only plant leaves out
+//! # What it leaves out
 //!
 //! Eq. 5 with M, C, G of a fixed base: the chassis' acceleration and yaw rate do not act on
 //! the arm here, and the arm's reaction does not act on the chassis (the physics plant has
@@ -23,62 +10,9 @@
 use nalgebra::Vector4;
 
 use super::disturbance::DisturbanceSignal;
-use crate::control::{ChassisState, TrackSpeeds};
+use crate::control::ChassisState;
+use crate::control_loop::{Actuation, Plant, Sensed};
 use crate::robot::ArmDynamics;
-
-/// What the controllers read each period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sensed {
-    pub t: f64,
-    pub chassis: ChassisState,
-    /// Sideways speed of the chassis reference point (m/s, + left): 0 without slip (Eq. 9);
-    /// a skid-steered chassis drifts out of its turns.
-    pub v_lateral: f64,
-    pub q: Vector4<f64>,
-    pub qd: Vector4<f64>,
-}
-
-/// What the controllers command for one period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Actuation {
-    /// Joint torques, paper coordinates (N·m).
-    pub tau: Vector4<f64>,
-    /// Commanded chassis accelerations [v̇, ẇ] (Eq. 9's ż_R + u).
-    pub chassis_accel: [f64; 2],
-    /// The same command as track speeds.
-    pub tracks: TrackSpeeds,
-}
-
-/// A plant the control loop can drive.
-pub trait Plant {
-    fn sense(&self) -> Sensed;
-    /// Applies `command` for `dt` seconds and advances the plant's clock by `dt`.
-    fn step(&mut self, command: &Actuation, dt: f64);
-    /// The joint torques actually applied during the last step (after saturation).
-    fn applied_tau(&self) -> Vector4<f64>;
-    /// What a recording draws of the plant beyond its sensors: `None` for a plant without
-    /// bodies (the model-only plant).
-    fn bodies(&self) -> Option<BodyView> {
-        None
-    }
-}
-
-/// The simulated bodies as a viewer shows them (world frame, m and N).
-#[derive(Debug, Clone)]
-pub struct BodyView {
-    /// The URDF chassis frame: 6-DoF (it pitches, rolls and rides up and down on its tracks).
-    pub chassis: nalgebra::Isometry3<f64>,
-    /// The world pose of each URDF link the plant simulates, by name.
-    pub links: std::collections::BTreeMap<String, nalgebra::Isometry3<f64>>,
-    /// The track contacts: where the ground touches and the force it exerts there.
-    pub contacts: Vec<ContactView>,
-}
-
-#[derive(Debug, Clone, Copy)]
-pub struct ContactView {
-    pub point: nalgebra::Point3<f64>,
-    pub force_n: nalgebra::Vector3<f64>,
-}
 
 /// State vector: chassis x, y, φ, v, w, then q (4), then q̇ (4).
 type State = [f64; 13];

@@ -132,7 +132,7 @@ impl MassModel {
 
 /// Central difference of `f` over the samples around `i`, `half` samples each side.
 fn rate(
-    samples: &[crate::modelsim::Sample],
+    samples: &[crate::control_loop::Sample],
     i: usize,
     half: usize,
     f: impl Fn(usize) -> f64,

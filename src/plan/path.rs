@@ -37,7 +37,7 @@
 //! 45° arcs centred on the axis directions and the diagonals, the sides being the four arcs
 //! centred on −y, +x, +y, −x, so Algorithm I.1 can still group flames by A-segments.
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, TAU};
 
 use super::error::PlanError;
 use super::footprint::Footprint;
@@ -404,15 +404,5 @@ impl ChassisPath {
     /// i), at the first lap.
     pub fn side_heading(side: usize) -> f64 {
         (side as f64 - 1.0) * FRAC_PI_2
-    }
-}
-
-/// Wraps an angle to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI {
-        w - TAU
-    } else {
-        w
     }
 }

@@ -28,6 +28,7 @@ use crate::fire::{Flame, ThermalImage};
 use crate::mission::stage2::SprayStop;
 use crate::mission::timeline::Stage;
 use crate::mission::{Mission, Observer, StepView};
+use crate::scenario::RecordRates;
 use plots::Plots;
 
 /// Where the recording goes.
@@ -40,30 +41,6 @@ pub enum Target {
 
 /// The address `rerun` listens on by default.
 pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
-
-/// How often things are logged.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RecordRates {
-    /// Robot, cone, cells and paths (Hz).
-    pub rate_3d_hz: f64,
-    /// Plots: every `plot_every` control steps (1 = every step).
-    pub plot_every: u32,
-    /// Thermal frames shown between the looks (Hz; 0: only the looks'). They are the
-    /// recording's own, taken at half the camera's resolution (as every frame is shown), with
-    /// their own noise: the mission never sees them.
-    pub thermal_hz: f64,
-}
-
-impl Default for RecordRates {
-    fn default() -> Self {
-        Self {
-            rate_3d_hz: 50.0,
-            plot_every: 1,
-            thermal_hz: 1.0,
-        }
-    }
-}
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {

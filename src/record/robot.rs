@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector4};
 use rerun::RecordingStream;
 
+use crate::control_loop::BodyView;
 use crate::mission::StepView;
-use crate::modelsim::BodyView;
 use crate::robot::coords::to_urdf;
 use crate::robot::model::{pose_of, ARM_JOINTS};
 use crate::robot::tree::joint_motion;

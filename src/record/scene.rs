@@ -5,10 +5,10 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rerun::RecordingStream;
 
 use super::robot::transform;
+use crate::control_loop::BodyView;
 use crate::fire::{CellPhase, FireField, Flame, ThermalImage};
 use crate::mission::stage2::SprayStop;
 use crate::mission::{Mission, StepView};
-use crate::modelsim::BodyView;
 
 type Result = std::result::Result<(), rerun::RecordingStreamError>;
 

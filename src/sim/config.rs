@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::control_loop::SensorNoise;
+
 use super::error::SimError;
 
 /// How the arm exists in the physics world.
@@ -19,49 +21,6 @@ pub enum ArmMode {
     Welded,
     /// No arm at all (chassis and tracks only).
     Absent,
-}
-
-/// Standard deviations of the zero-mean Gaussian noise added to each sensor reading.
-/// All zero (the default) gives exact readings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct SensorNoise {
-    /// Joint encoders, each of θ1..θ4.
-    pub q_rad: f64,
-    /// Joint rates, each of θ̇1..θ̇4.
-    pub qd_radps: f64,
-    /// Chassis position, each of X and Y.
-    pub chassis_xy_m: f64,
-    /// Chassis heading φ.
-    pub chassis_phi_rad: f64,
-    /// Chassis forward and lateral speed.
-    pub chassis_v_mps: f64,
-    /// Chassis yaw rate.
-    pub chassis_w_radps: f64,
-    /// Nozzle position, each axis (the orientation is reported exactly).
-    pub nozzle_m: f64,
-    /// Track (belt) speed encoders.
-    pub track_mps: f64,
-}
-
-impl SensorNoise {
-    fn fields(&self) -> [(&'static str, f64); 8] {
-        [
-            ("sensor_noise.q_rad", self.q_rad),
-            ("sensor_noise.qd_radps", self.qd_radps),
-            ("sensor_noise.chassis_xy_m", self.chassis_xy_m),
-            ("sensor_noise.chassis_phi_rad", self.chassis_phi_rad),
-            ("sensor_noise.chassis_v_mps", self.chassis_v_mps),
-            ("sensor_noise.chassis_w_radps", self.chassis_w_radps),
-            ("sensor_noise.nozzle_m", self.nozzle_m),
-            ("sensor_noise.track_mps", self.track_mps),
-        ]
-    }
-
-    /// Whether any reading is noisy.
-    pub fn is_active(&self) -> bool {
-        self.fields().iter().any(|(_, v)| *v > 0.0)
-    }
 }
 
 /// A static box in the world (the test-fire object, a wall, a stand).

@@ -1,4 +1,4 @@
-//! The physics plant behind the control loop's [`modelsim::Plant`] interface, so the loop
+//! The physics plant behind the control loop's [`control_loop::Plant`] interface, so the loop
 //! that drives the model-only plant (and the mission) drives the Rapier plant unchanged.
 //!
 //! `sense` hands over the sensor reading (noisy if configured), `step` applies the arm
@@ -13,9 +13,9 @@ use nalgebra::Vector4;
 
 use super::plant::{ArmCommand, Plant, TrackCommand};
 use crate::control::ChassisState;
-use crate::modelsim::{self, Actuation, Sensed};
+use crate::control_loop::{self, Actuation, Sensed};
 
-impl modelsim::Plant for Plant {
+impl control_loop::Plant for Plant {
     fn sense(&self) -> Sensed {
         let s = Plant::sense(self);
         let stopped = if self.fault().is_some() {
@@ -62,19 +62,19 @@ impl modelsim::Plant for Plant {
         self.tau_applied()
     }
 
-    fn bodies(&self) -> Option<modelsim::BodyView> {
+    fn bodies(&self) -> Option<control_loop::BodyView> {
         let links = self.link_poses();
         let contacts = self
             .track_stations()
             .into_iter()
             .filter(|s| s.ground_force_n.norm() > 0.0)
-            .map(|s| modelsim::ContactView {
+            .map(|s| control_loop::ContactView {
                 // Under the station's ball, where it touches the ground.
                 point: nalgebra::Point3::from(s.centre - nalgebra::Vector3::z() * s.layout.radius),
                 force_n: s.ground_force_n,
             })
             .collect();
-        Some(modelsim::BodyView {
+        Some(control_loop::BodyView {
             chassis: self.chassis_pose(),
             links,
             contacts,

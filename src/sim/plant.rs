@@ -9,9 +9,10 @@ use super::arm;
 use super::config::{ArmMode, PlantConfig};
 use super::convert::{pose_f64, vec_f64};
 use super::error::SimError;
-use super::sensors::{wrap_angle, ChassisState, Noise, Sensors};
+use super::sensors::{ChassisState, Noise, Sensors};
 use super::tracks::{self, Drives, TrackStation};
 use super::world::{self, Placement, World};
+use crate::angle::wrap_angle;
 use crate::robot::RobotModel;
 
 /// Where the robot starts: at rest, tracks on the ground.
@@ -284,7 +285,7 @@ impl Plant {
     }
 
     /// The error that stopped the plant while the control loop drove it through
-    /// [`crate::modelsim::Plant`] (see [`super::control_loop`]).
+    /// [`crate::control_loop::Plant`] (see [`super::control_loop`]).
     pub fn fault(&self) -> Option<&SimError> {
         self.fault.as_ref()
     }

@@ -2,11 +2,13 @@
 //! seeded Gaussian noise.
 
 use nalgebra::{Isometry3, Translation3, Vector4};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
 use super::config::SensorNoise;
+use crate::angle::wrap_angle;
 
 /// The chassis in the world's ground plane, as the paper's chassis controller sees it.
 ///
@@ -58,20 +60,14 @@ impl Noise {
         }
     }
 
-    /// A standard normal sample (Box–Muller; one sample per pair of uniforms).
     fn standard_normal(&mut self) -> f64 {
-        // 1 − U lies in (0, 1], so the logarithm is finite.
-        let u1: f64 = 1.0 - self.rng.random::<f64>();
-        let u2: f64 = self.rng.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        StandardNormal.sample(&mut self.rng)
     }
 
+    /// Draws whatever `sigma` is, so that switching one reading's noise on does not shift
+    /// the others'.
     fn sample(&mut self, sigma: f64) -> f64 {
-        if sigma > 0.0 {
-            sigma * self.standard_normal()
-        } else {
-            0.0
-        }
+        sigma * self.standard_normal()
     }
 
     /// `truth` with noise added. Draws a fixed number of samples per call whatever the
@@ -102,17 +98,6 @@ impl Noise {
     }
 }
 
-/// An angle in (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let r = a.rem_euclid(tau);
-    if r > std::f64::consts::PI {
-        r - tau
-    } else {
-        r
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -125,11 +110,5 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
         assert!(mean.abs() < 0.03, "mean {mean}");
         assert!((var - 1.0).abs() < 0.04, "variance {var}");
-    }
-
-    #[test]
-    fn wrap_angle_range() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
     }
 }

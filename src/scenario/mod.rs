@@ -13,6 +13,12 @@ use crate::fire::{
 };
 use crate::plan::{ChassisPathConfig, PassConfig};
 
+pub mod faults;
+pub mod record;
+
+pub use faults::Faults;
+pub use record::RecordRates;
+
 /// A number that must be finite and > 0.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize)]
 #[serde(transparent)]
@@ -271,53 +277,17 @@ pub struct Scenario {
     /// Bounded disturbances of the model-only plant (Eq. 9's f, a joint torque τ_d); seeded
     /// from `seed`.
     #[serde(default)]
-    pub disturbances: DisturbanceSpec,
+    pub disturbances: crate::modelsim::Disturbances,
     /// Actuator and sensor faults (either plant).
     #[serde(default)]
-    pub faults: crate::mission::faults::Faults,
+    pub faults: Faults,
     /// The Rapier plant: ground friction, track drives, substeps, sensor noise (`--plant
     /// physics`). Its control period is `time.control_period_s`, its seed `seed`.
     #[serde(default)]
     pub plant: crate::sim::PlantConfig,
     /// Logging rates of `--rrd` / `--connect` recordings.
     #[serde(default)]
-    pub record: crate::record::RecordRates,
-}
-
-/// `[disturbances]`: [`crate::modelsim::Disturbances`] without its seed (the scenario's).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DisturbanceSpec {
-    /// f_m1 (m/s²) and f_m2 (rad/s²).
-    pub chassis_max: [f64; 2],
-    /// Per joint (N·m).
-    pub arm_max_nm: [f64; 4],
-    pub knot_s: f64,
-    pub at_bounds: bool,
-}
-
-impl Default for DisturbanceSpec {
-    fn default() -> Self {
-        let d = crate::modelsim::Disturbances::default();
-        Self {
-            chassis_max: d.chassis_max,
-            arm_max_nm: d.arm_max_nm,
-            knot_s: d.knot_s,
-            at_bounds: d.at_bounds,
-        }
-    }
-}
-
-impl DisturbanceSpec {
-    pub fn with_seed(&self, seed: u64) -> crate::modelsim::Disturbances {
-        crate::modelsim::Disturbances {
-            seed,
-            chassis_max: self.chassis_max,
-            arm_max_nm: self.arm_max_nm,
-            knot_s: self.knot_s,
-            at_bounds: self.at_bounds,
-        }
-    }
+    pub record: RecordRates,
 }
 
 /// Where a problem sits in a scenario file.
