@@ -129,7 +129,7 @@ pub use library::{
     rating_source, valid_ratings, CribGeometry, Footprint, Part, PartKind, RatingSource, Stick,
     SurfaceKind, TrayGeometry, CLASS_A_RATINGS, CLASS_B_RATINGS,
 };
-pub use model::{FireModel, FireModelPatch};
+pub use model::{FireModel, FireModelPatch, CLASS_A_CALIBRATION, CLASS_B_CALIBRATION};
 pub use scene::{BurningSurface, Cell, HitTarget, RayHit, TestFire, DEFAULT_CELL_SIZE_M};
 pub use spray::{DepositReport, Spray};
 

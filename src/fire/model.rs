@@ -64,38 +64,52 @@ calibration! {
     }
 }
 
+/// The class A calibration (a wood crib): char that glows under the agent and re-ignites by
+/// itself for about a minute after knockdown where too little agent holds it; EN 3's 3 min
+/// hold. A calibration, not measured data (see the field docs for each value's reason).
+pub const CLASS_A_CALIBRATION: FireModel = FireModel {
+    ambient_k: 293.15,
+    flame_temp_k: 1000.0,
+    out_temp_k: 900.0,
+    cooling_time_s: 90.0,
+    reignite_temp_k: 620.0,
+    reignite_delay_s: 5.0,
+    reignite_intensity: 0.3,
+    regrowth_time_s: 20.0,
+    dry_kg_m2: 1e-4,
+    spray_rays: 256,
+    preburn_s: 480.0,
+    hold_s: 180.0,
+};
+
+/// The class B calibration (a heptane pool): the surface drops to heptane's boiling point
+/// when it goes out and never re-ignites by itself; an out cell that too little agent holds
+/// flashes back from a burning neighbour within [`FireModel::reignite_delay_s`] = 1 s
+/// (re-flash), at 0.3 of full intensity, and burns back to full intensity with a 3 s time
+/// constant (burn-back); no hold time after extinction (DESIGN gives none for class B). What
+/// holds an out cell is the agent's `hold_kg_m2` for class B (`src/fire/agent.rs`). A
+/// calibration, not measured data: these values shape every class B verdict.
+pub const CLASS_B_CALIBRATION: FireModel = FireModel {
+    ambient_k: 293.15,
+    flame_temp_k: 1100.0,
+    out_temp_k: 371.0,
+    cooling_time_s: 10.0,
+    reignite_temp_k: 500.0,
+    reignite_delay_s: 1.0,
+    reignite_intensity: 0.3,
+    regrowth_time_s: 3.0,
+    dry_kg_m2: 1e-4,
+    spray_rays: 256,
+    preburn_s: 60.0,
+    hold_s: 0.0,
+};
+
 impl FireModel {
-    /// Defaults for a fire class (see the field docs for the values and reasons).
+    /// The calibration of a fire class: [`CLASS_A_CALIBRATION`] or [`CLASS_B_CALIBRATION`].
     pub fn for_class(class: FireClass) -> FireModel {
         match class {
-            FireClass::A => FireModel {
-                ambient_k: 293.15,
-                flame_temp_k: 1000.0,
-                out_temp_k: 900.0,
-                cooling_time_s: 90.0,
-                reignite_temp_k: 620.0,
-                reignite_delay_s: 5.0,
-                reignite_intensity: 0.3,
-                regrowth_time_s: 20.0,
-                dry_kg_m2: 1e-4,
-                spray_rays: 256,
-                preburn_s: 480.0,
-                hold_s: 180.0,
-            },
-            FireClass::B => FireModel {
-                ambient_k: 293.15,
-                flame_temp_k: 1100.0,
-                out_temp_k: 371.0,
-                cooling_time_s: 10.0,
-                reignite_temp_k: 500.0,
-                reignite_delay_s: 1.0,
-                reignite_intensity: 0.3,
-                regrowth_time_s: 3.0,
-                dry_kg_m2: 1e-4,
-                spray_rays: 256,
-                preburn_s: 60.0,
-                hold_s: 0.0,
-            },
+            FireClass::A => CLASS_A_CALIBRATION,
+            FireClass::B => CLASS_B_CALIBRATION,
         }
     }
 
