@@ -67,7 +67,7 @@ pub struct Timing {
     pub total: f64,
     pub discharge: f64,
     /// Each edge K(i) → K(i+1): how long it took, and the arm and the chassis at its end.
-    pub edges: [Edge; 4],
+    pub edges: Vec<Edge>,
     pub mean_edge: f64,
     /// Home → End.
     pub run: f64,
@@ -193,22 +193,24 @@ impl Report {
             verdict,
             reason,
             plan: PlanSpeeds {
-                time_scale: mission.stage1.time_scale,
-                chassis_speed_mps: mission.stage1.speed_mps,
-                nozzle_speed_mps: mission.stage1.nozzle_speed_mps,
-                slowed_by: mission.stage1.slowed_by.clone(),
+                time_scale: mission.stage1.time_scale(),
+                chassis_speed_mps: mission.stage1.speed_mps(),
+                nozzle_speed_mps: mission.stage1.nozzle_speed_mps(),
+                slowed_by: mission.stage1.slowed_by().map(str::to_string),
             },
             timing_s: Timing {
                 stage1,
                 stage2,
                 total: stage1 + stage2,
                 discharge: s.extinguisher.discharge_time_s.0,
-                edges: std::array::from_fn(|i| Edge {
-                    duration: metrics.timing_s.edge_s[i],
-                    arm_done: mission.stage1.timing[i].t_return_end,
-                    planned_k: mission.stage1.k[i + 1].t,
-                    chassis_at_k: metrics.timing_s.k_reached_s[i + 1],
-                }),
+                edges: (0..mission.stage1.edges())
+                    .map(|i| Edge {
+                        duration: metrics.timing_s.edge_s[i],
+                        arm_done: mission.stage1.arm_done(i),
+                        planned_k: mission.stage1.k()[i + 1].t,
+                        chassis_at_k: metrics.timing_s.k_reached_s[i + 1],
+                    })
+                    .collect(),
                 mean_edge: metrics.timing_s.mean_edge_s,
                 run: o.t_end,
                 valve_open: o.valve_open_s,

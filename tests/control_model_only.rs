@@ -106,11 +106,11 @@ fn stage1_20a_from_the_papers_start() {
         .unwrap();
     assert!(e1_settle < 0.45, "e1 settles at {e1_settle}");
     // Away from the start transient (K2 → K5) the lap is tracked within the paper's maxima.
-    let t_k2 = log.plan.k[1].t;
+    let t_k2 = log.plan.k()[1].t;
     let lap = log
         .samples
         .iter()
-        .filter(|s| s.t >= t_k2 && s.t <= log.plan.k[4].t)
+        .filter(|s| s.t >= t_k2 && s.t <= log.plan.k()[4].t)
         .fold([0.0f64; 3], |m, s| {
             std::array::from_fn(|i| m[i].max(s.e[i].abs()))
         });

@@ -82,7 +82,7 @@ fn gravity_comes_from_the_scenario_for_both_plants_and_the_controllers() {
     assert_eq!(physics.config().gravity_mps2, g);
     assert_eq!(mission.run_config.gravity_mps2, g);
     assert_eq!(mission.physics_run_config.gravity_mps2, g);
-    assert_eq!(mission.stage1.config.gravity_mps2, g);
+    assert_eq!(mission.stage1.config().gravity_mps2, g);
     // The controllers: with the arm at rest on its reference, Eq. 7's torque is G(q) at this
     // gravity (at Mars' it is well apart from Earth's).
     let mut plant = mission.model_plant();

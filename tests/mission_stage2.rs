@@ -27,7 +27,7 @@ fn miss(m: &Mission, stop: &firetwin::mission::stage2::SprayStop, p: &Point3<f64
 #[test]
 fn stops_aim_at_their_flames_in_one_anticlockwise_pass() {
     let m = mission();
-    let path = &m.stage1.chassis.path;
+    let path = m.stage1.path();
     let sp = &m.scenario.spray;
     let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
     // One flame on each face of the 2 m × 0.5 m crib, at mid-height, and one on the top.
@@ -64,7 +64,7 @@ fn stops_aim_at_their_flames_in_one_anticlockwise_pass() {
 #[test]
 fn a_flame_in_reach_from_here_is_sprayed_from_here_not_a_lap_later() {
     let m = mission();
-    let path = &m.stage1.chassis.path;
+    let path = m.stage1.path();
     let sp = &m.scenario.spray;
     let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
     // Where Stage II starts in the 20A run: just past A1 on the −y side. A flame on the −x end
@@ -87,7 +87,7 @@ fn a_flame_in_reach_from_here_is_sprayed_from_here_not_a_lap_later() {
 #[test]
 fn a_flame_far_from_the_path_is_reported_unreachable() {
     let m = mission();
-    let path = &m.stage1.chassis.path;
+    let path = m.stage1.path();
     let sp = &m.scenario.spray;
     let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
     let far = Point3::new(8.0, 8.0, 0.5);

@@ -167,7 +167,7 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     let t0 = std::time::Instant::now();
     let model_log = run(
         &mission.model,
-        &mission.stage1,
+        mission.stage1.lap().expect("20A is a lap"),
         &mission.run_config,
         &mut model_plant,
     )
@@ -177,7 +177,7 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     let t0 = std::time::Instant::now();
     let log = run(
         &mission.model,
-        &mission.stage1,
+        mission.stage1.lap().expect("20A is a lap"),
         &mission.physics_run_config,
         &mut plant,
     )

@@ -45,8 +45,8 @@ fn single_fire_scenario(dir: &Path, class: &str, rating: u32) -> PathBuf {
 fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ladder.json");
-    // On the model-only plant 20A passes and 55A fails; the small trays are refused by today's
-    // planner (a refusal must agree with `run`'s exit 2 while it lasts).
+    // On the model-only plant 20A passes and 55A fails; every tray is attempted (a refused rung,
+    // should one come back, must agree with `run`'s exit 2).
     ok(&rate(&[
         "--class",
         "both",

@@ -25,7 +25,7 @@ fn committed_slip_model_is_what_the_procedure_identifies() {
     let id = identify_slip(
         &physics::actuated_model(&m),
         &physics::plant_config(&m),
-        &m.stage1.q_carry,
+        &m.stage1.q_carry(),
     )
     .unwrap();
     let pairs = committed
@@ -59,7 +59,7 @@ fn slip_model_predicts_a_circle_it_was_not_fitted_on() {
         .expect("the scenario names a slip model");
     let (v, w) = (0.75, 0.75 / 0.9);
     let cmd = slip.track_speeds(v, w);
-    let q = m.stage1.q_carry;
+    let q = m.stage1.q_carry();
     let config = physics::plant_config(&m);
     let config = firetwin::sim::PlantConfig {
         obstacles: Vec::new(),

@@ -41,7 +41,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let id = identify_slip(
         &physics::actuated_model(&mission),
         &config,
-        &mission.stage1.q_carry,
+        &mission.stage1.q_carry(),
     )
     .map_err(|e| CliError::BadArgument {
         flag: "SCENARIO",

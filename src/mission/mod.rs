@@ -25,7 +25,7 @@ use crate::modelsim::{
     ControlMetrics, Controllers, DisturbanceSignal, ModelPlant, ModelRunConfig, Plant, RunLog,
     Sample, Sensed,
 };
-use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
+use crate::plan::{AttackPlan, ChassisMotion, ChassisReference, Cone, Stage1Config, Stage1Plan};
 use crate::robot::RobotModel;
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
 use aim::{aim_at, nozzle_world};
@@ -105,8 +105,11 @@ pub struct Mission {
     pub fire: TestFire,
     pub fire_model: FireModel,
     pub agent_effect: AgentEffect,
-    pub stage1: Stage1Plan,
-    pub top_spray: AimedSpray,
+    /// Stage I: a lap around a crib, or sweeps over a tray from a station beside it.
+    pub stage1: AttackPlan,
+    /// The spray from the top at K5 after a lap; none after a tray's sweeps (they cover the
+    /// whole surface, and a jet aimed down into the middle of a pool would plunge into it).
+    pub top_spray: Option<AimedSpray>,
     pub run_config: ModelRunConfig,
     /// The same for the Rapier plant (with the chassis' skid factor).
     pub physics_run_config: ModelRunConfig,
@@ -416,61 +419,29 @@ impl Mission {
             gravity_mps2: scenario.gravity_mps2,
             ..defaults
         };
-        let footprint = fire.footprint().into();
-        let stage1 = Stage1Plan::new(&model, &footprint, &stage_config).map_err(|source| {
-            MissionError::Plan {
-                file: file.to_path_buf(),
-                source,
-            }
-        })?;
-        // The top spray aims at the middle of the fire's top from where Stage I stops, a
-        // ramp's length after K5. On a long crib that may be too far from the middle for the
-        // arm: the chassis then runs on along side 1 (towards the middle) until it can.
-        let centre_top = Point3::new(0.0, 0.0, fire.top_z());
-        let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
-        let aim_from = |plan: &Stage1Plan| {
-            let end = plan.chassis_reference(plan.duration());
-            aim_at(
-                &model,
-                &ChassisMotion::from(&end),
-                &centre_top,
-                sp.aim_distance_m,
-                max_miss,
-            )
-            .map(|aim| (end, aim))
+        let plan_err = |source| MissionError::Plan {
+            file: file.to_path_buf(),
+            source,
         };
-        let side1 = &stage1.chassis.path.sides[0];
-        let run_on_max = side1.s_end - side1.s_start;
-        let steps = (run_on_max / TOP_SPRAY_RUN_ON_STEP_M).ceil() as usize;
-        let found = (0..=steps).find_map(|k| {
-            let plan = stage1.running_on(k as f64 * TOP_SPRAY_RUN_ON_STEP_M);
-            aim_from(&plan).map(|found| (plan, found))
-        });
-        let Some((stage1, (end, top))) = found else {
-            let end = stage1.chassis_reference(stage1.duration());
-            return Err(invalid(
-                file,
-                format!(
-                    "the top spray at K5 cannot reach the top of the {} fire from ({:.2}, {:.2}) m, \
-                     nor from further along side 1: the nozzle cannot be aimed within {:.2} m of its centre",
-                    fire.label(),
-                    end.x,
-                    end.y,
-                    max_miss
-                ),
-            ));
+        let cone = Cone {
+            half_angle_rad: sp.half_angle_deg.to_radians(),
+            range_m: sp.range_m,
         };
-        let top_spray = AimedSpray::new(
-            Stage::TopSpray,
-            end,
-            centre_top,
-            stage1.q_carry,
-            top.q,
-            sp.blend_s,
-            sp.top_spray_s,
+        let (stage1, top_spray) = match AttackPlan::for_fire(
+            &model,
+            &fire,
+            &stage_config,
+            &cone,
+            scenario.extinguisher.discharge_time_s.0,
         )
-        .arriving(stage1.chassis.clone(), stage1.k[4].t)
-        .without_return();
+        .map_err(plan_err)?
+        {
+            AttackPlan::Lap(lap) => {
+                let (lap, top) = Self::top_spray(&model, &fire, lap, sp, file)?;
+                (AttackPlan::Lap(lap), Some(top))
+            }
+            tray => (tray, None),
+        };
         let run_config = ModelRunConfig {
             control_period_s: t.control_period_s,
             arm_smc: scenario.arm.smc,
@@ -529,6 +500,66 @@ impl Mission {
         })
     }
 
+    /// The top spray at K5 after a lap: aimed at the middle of the fire's top from where the
+    /// lap stops, the lap run on along side 1 where that is too far. Returns the lap as run.
+    fn top_spray(
+        model: &RobotModel,
+        fire: &TestFire,
+        lap: Stage1Plan,
+        sp: &crate::scenario::SprayConfig,
+        file: &Path,
+    ) -> Result<(Stage1Plan, AimedSpray), MissionError> {
+        // The top spray aims at the middle of the fire's top from where Stage I stops, a
+        // ramp's length after K5. On a long crib that may be too far from the middle for the
+        // arm: the chassis then runs on along side 1 (towards the middle) until it can.
+        let centre_top = Point3::new(0.0, 0.0, fire.top_z());
+        let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+        let aim_from = |plan: &Stage1Plan| {
+            let end = plan.chassis_reference(plan.duration());
+            aim_at(
+                model,
+                &ChassisMotion::from(&end),
+                &centre_top,
+                sp.aim_distance_m,
+                max_miss,
+            )
+            .map(|aim| (end, aim))
+        };
+        let side1 = &lap.chassis.path.sides[0];
+        let run_on_max = side1.s_end - side1.s_start;
+        let steps = (run_on_max / TOP_SPRAY_RUN_ON_STEP_M).ceil() as usize;
+        let found = (0..=steps).find_map(|k| {
+            let plan = lap.running_on(k as f64 * TOP_SPRAY_RUN_ON_STEP_M);
+            aim_from(&plan).map(|found| (plan, found))
+        });
+        let Some((stage1, (end, top))) = found else {
+            let end = lap.chassis_reference(lap.duration());
+            return Err(invalid(
+                file,
+                format!(
+                    "the top spray at K5 cannot reach the top of the {} fire from ({:.2}, {:.2}) m, \
+                     nor from further along side 1: the nozzle cannot be aimed within {:.2} m of its centre",
+                    fire.label(),
+                    end.x,
+                    end.y,
+                    max_miss
+                ),
+            ));
+        };
+        let top = AimedSpray::new(
+            Stage::TopSpray,
+            end,
+            centre_top,
+            stage1.q_carry,
+            top.q,
+            sp.blend_s,
+            sp.top_spray_s,
+        )
+        .arriving(stage1.chassis.clone(), stage1.k[4].t)
+        .without_return();
+        Ok((stage1, top))
+    }
+
     /// The model-only plant (Eq. 5 + Eq. 9) at Home with the arm in its carry pose.
     pub fn model_plant(&self) -> ModelPlant {
         let start = self.stage1.chassis_reference(0.0);
@@ -541,7 +572,7 @@ impl Mission {
                 v: 0.0,
                 w: 0.0,
             },
-            self.stage1.q_carry,
+            self.stage1.q_carry(),
             Vector4::zeros(),
             DisturbanceSignal::new(
                 &self.scenario.disturbances.with_seed(self.scenario.seed),
@@ -555,6 +586,16 @@ impl Mission {
             ),
             1,
         )
+    }
+
+    /// The arm's pose as Stage I ends: aimed at the top after a lap, as the last sweep left
+    /// it over a tray.
+    pub fn stage1_end_pose(&self) -> Vector4<f64> {
+        match (&self.top_spray, &self.stage1) {
+            (Some(top), _) => top.q_aim,
+            (None, AttackPlan::Tray(tray)) => tray.q_end(),
+            (None, plan) => plan.q_carry(),
+        }
     }
 
     /// The thermal camera's pose in the world for a chassis at (x, y, φ).
@@ -817,7 +858,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         };
         let hold = Hold {
             chassis: self.last_reference,
-            q_hold: m.top_spray.q_aim,
+            q_hold: m.stage1_end_pose(),
             duration_s: opts.frame_interval_s,
         };
         let mut frames = Vec::new();
@@ -868,12 +909,12 @@ impl<'a, P: Plant> Runner<'a, P> {
         self.look();
         let mut alive = self.segment(Segment::StageI(&m.stage1));
         let stage1_samples = self.samples.len();
-        let t_k1 = m.stage1.k[0].t;
-        let t_k5 = m.stage1.k[4].t;
-        if alive {
+        let t_k1 = m.stage1.k()[0].t;
+        let t_k5 = m.stage1.t_last_k();
+        if let (true, Some(top)) = (alive, &m.top_spray) {
             self.observer
                 .stage(self.t, Stage::TopSpray, "K5: spraying the top (point A)");
-            alive = self.segment(Segment::Spray(&m.top_spray));
+            alive = self.segment(Segment::Spray(top));
         }
         self.update_fire();
         let after_stage1 = count_by_surface(&m.fire, &self.field);
@@ -895,7 +936,7 @@ impl<'a, P: Plant> Runner<'a, P> {
                 .collect();
             let (planned, missed) = plan_stops(
                 &m.model,
-                &m.stage1.chassis.path,
+                m.stage1.path(),
                 &points,
                 self.last_reference.s,
                 sp.aim_distance_m,
@@ -912,10 +953,10 @@ impl<'a, P: Plant> Runner<'a, P> {
                 ),
             );
             let mut s_now = self.last_reference.s;
-            let path_cfg = &m.stage1.config.chassis;
+            let path_cfg = &m.stage1.config().chassis;
             // Between stops the arm holds its last aimed pose: the drives are short, and a
             // return to the carry pose and back would cost two blends per flame.
-            let mut q_arm = m.top_spray.q_aim;
+            let mut q_arm = m.stage1_end_pose();
             for stop in &planned {
                 if !alive {
                     break;

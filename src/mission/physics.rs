@@ -28,7 +28,7 @@ fn obstacles(mission: &Mission) -> Vec<Obstacle> {
 /// loop's [`crate::modelsim::Plant`] interface (see `sim::control_loop`).
 pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
     let home = mission.stage1.chassis_reference(0.0);
-    let q = mission.stage1.q_carry;
+    let q = mission.stage1.q_carry();
     let config = plant_config(mission);
     let initial = InitialState {
         chassis_x_m: home.x,

@@ -6,8 +6,8 @@ use nalgebra::{Point3, Vector4};
 
 use crate::plan::stage1::Quintic;
 use crate::plan::{
-    ArmPhase, ArmSample, ChassisMotion, ChassisReference, ChassisTrajectory, JointReference,
-    SpeedProfile, Stage1Plan,
+    ArmPhase, ArmSample, AttackPlan, ChassisMotion, ChassisReference, ChassisTrajectory,
+    JointReference, SpeedProfile,
 };
 use crate::robot::{IkError, RobotModel};
 
@@ -149,7 +149,7 @@ impl Drive {
     /// From arc length `s_from` to `s_to` (> s_from) at up to `speed`, with sin² ramps of
     /// peak `max_accel`; a short hop never reaches `speed`. The arm holds `q_hold`.
     pub fn new(
-        stage1: &Stage1Plan,
+        stage1: &AttackPlan,
         s_from: f64,
         s_to: f64,
         speed: f64,
@@ -168,7 +168,7 @@ impl Drive {
         }
         Self {
             trajectory: ChassisTrajectory {
-                path: stage1.chassis.path.clone(),
+                path: stage1.path().clone(),
                 profile,
                 s_start: s_from,
             },
@@ -222,7 +222,7 @@ impl Hold {
 /// One part of the run, borrowed from where it was planned.
 #[derive(Debug, Clone, Copy)]
 pub enum Segment<'a> {
-    StageI(&'a Stage1Plan),
+    StageI(&'a AttackPlan),
     Spray(&'a AimedSpray),
     Drive(&'a Drive),
     Hold(&'a Hold),
@@ -239,8 +239,9 @@ impl Segment<'_> {
 
     pub fn duration(&self) -> f64 {
         match self {
-            // Stage I's segment ends at K5; the top spray covers the stop after it.
-            Segment::StageI(plan) => plan.k[4].t,
+            // Stage I's segment ends at its last K (K5 after a lap: the top spray covers the
+            // stop after it; K2 after a tray's sweeps).
+            Segment::StageI(plan) => plan.t_last_k(),
             Segment::Spray(s) => s.duration(),
             Segment::Drive(d) => d.trajectory.duration(),
             Segment::Hold(h) => h.duration_s,
@@ -260,7 +261,7 @@ impl Segment<'_> {
 
     /// References at local time `t` (0 at the segment's start). With `actual`, the sensed
     /// chassis (its accelerations are taken from the reference), Stage I's arm reference
-    /// compensates the chassis' error (see [`Stage1Plan::arm_reference_compensated`]).
+    /// compensates the chassis' error (see [`AttackPlan::arm_reference_compensated`]).
     pub fn at(
         &self,
         model: &RobotModel,

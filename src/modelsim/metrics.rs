@@ -127,16 +127,17 @@ impl TorqueUse {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Timing {
-    /// Measured on the chassis' actual motion.
-    pub edge_s: [f64; 4],
-    /// When the chassis actually reached K1…K5.
-    pub k_reached_s: [f64; 5],
+    /// Measured on the chassis' actual motion (four edges of a lap; one at a tray's station,
+    /// where the chassis stands still and the plan's times are taken).
+    pub edge_s: Vec<f64>,
+    /// When the chassis actually reached K1…K5 (K1, K2 at a tray).
+    pub k_reached_s: Vec<f64>,
     pub mean_edge_s: f64,
     pub stage1_s: f64,
     /// From the plan (the reference's K times).
-    pub planned_edge_s: [f64; 4],
+    pub planned_edge_s: Vec<f64>,
     pub planned_stage1_s: f64,
     /// Whole run, Home to stop.
     pub run_s: f64,
@@ -161,7 +162,7 @@ pub struct SlidingReport {
 }
 
 /// Everything a model-only (or physics) run is judged by.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControlMetrics {
     pub chassis_tracking: ChassisTracking,
     pub arm_tracking: ArmTracking,
@@ -224,7 +225,7 @@ impl ControlMetrics {
         let plan = &log.plan;
         let cfg = &log.config;
         let dt = cfg.control_period_s;
-        let t_k5 = plan.k[4].t;
+        let t_k5 = plan.t_last_k();
 
         // Chassis errors.
         let band = &cfg.settle_band;
@@ -330,17 +331,24 @@ impl ControlMetrics {
 
         // Timing on the actual motion.
         let k_cross: Vec<f64> = plan
-            .k
+            .k()
             .iter()
-            .map(|k| crossing(samples, k.x, k.y, k.phi, k.t - 1.0, k.t + 1.0).unwrap_or(k.t))
+            .map(|k| {
+                if plan.drives_through_k() {
+                    crossing(samples, k.x, k.y, k.phi, k.t - 1.0, k.t + 1.0).unwrap_or(k.t)
+                } else {
+                    k.t
+                }
+            })
             .collect();
-        let edge_s: [f64; 4] = std::array::from_fn(|i| k_cross[i + 1] - k_cross[i]);
+        let edges = plan.edges();
+        let edge_s: Vec<f64> = (0..edges).map(|i| k_cross[i + 1] - k_cross[i]).collect();
         let timing_s = Timing {
             edge_s,
-            k_reached_s: std::array::from_fn(|i| k_cross[i]),
-            mean_edge_s: 0.25 * (k_cross[4] - k_cross[0]),
-            stage1_s: k_cross[4] - k_cross[0],
-            planned_edge_s: std::array::from_fn(|i| plan.edge_s(i + 1)),
+            mean_edge_s: (k_cross[edges] - k_cross[0]) / edges as f64,
+            stage1_s: k_cross[edges] - k_cross[0],
+            k_reached_s: k_cross,
+            planned_edge_s: (1..=edges).map(|i| plan.edge_s(i)).collect(),
             planned_stage1_s: plan.stage1_s(),
             run_s: samples.last().map_or(0.0, |x| x.t),
         };

@@ -13,7 +13,8 @@ use crate::control::{
     TrackSpeeds, TwistLoop, TwistLoopGains,
 };
 use crate::plan::{
-    ArmPhase, ArmSample, ChassisMotion, ChassisReference, Footprint, Stage1Config, Stage1Plan,
+    ArmPhase, ArmSample, AttackPlan, ChassisMotion, ChassisReference, Footprint, Stage1Config,
+    Stage1Plan,
 };
 use crate::robot::{ArmDynamics, RobotModel};
 
@@ -152,7 +153,7 @@ pub struct Sample {
 /// A finished run: the plan it followed, its log and its settings.
 #[derive(Debug, Clone)]
 pub struct RunLog {
-    pub plan: Stage1Plan,
+    pub plan: AttackPlan,
     pub config: ModelRunConfig,
     pub samples: Vec<Sample>,
 }
@@ -341,7 +342,7 @@ pub fn run<P: Plant>(
         samples.push(sample);
     }
     Ok(RunLog {
-        plan: plan.clone(),
+        plan: AttackPlan::Lap(plan.clone()),
         config: *config,
         samples,
     })

@@ -62,6 +62,14 @@ pub enum PlanError {
         value: f64,
         limit: f64,
     },
+    /// The nozzle would move faster than the scenario's nozzle speed (a tray's sweeps).
+    #[error(
+        "{at}: the nozzle would move at {value:.3} m/s, above the nozzle speed {limit:.3} m/s"
+    )]
+    NozzleSpeed { at: String, value: f64, limit: f64 },
+    /// A tray the sweeps cannot be designed for.
+    #[error("trajectory I on the tray: {problem}")]
+    TrayGeometry { problem: String },
     /// Even the slowest plan breaks a rate or torque limit.
     #[error("even at {scale} of the scenario's speeds: {source}")]
     NoSlowerPlan { scale: f64, source: Box<PlanError> },
@@ -83,7 +91,9 @@ impl PlanError {
     pub fn is_rate_limit(&self) -> bool {
         matches!(
             self,
-            PlanError::JointSpeed { .. } | PlanError::JointTorque { .. }
+            PlanError::JointSpeed { .. }
+                | PlanError::JointTorque { .. }
+                | PlanError::NozzleSpeed { .. }
         )
     }
 }

@@ -9,11 +9,14 @@
 //! | [`chassis`] | trajectory II in time: X_R, Y_R, φ_R, v_R, w_R, v̇_R, ẇ_R |
 //! | [`nozzle`] | trajectory I: the world-frame pass of one side at the nozzle speed |
 //! | [`joint_ref`] | q_R, q̇_R, q̈_R from the chassis motion and the nozzle path (Fig. 10) |
-//! | [`stage1`] | the whole of Stage I: K1…K5, the arm timeline, the pre-run check |
+//! | [`stage1`] | the whole of Stage I around a crib: K1…K5, the arm timeline, the pre-run check |
+//! | [`tray`] | Stage I on a class B tray: the standoff from the reach, the sweeps over the liquid |
+//! | [`attack`] | Stage I's plan whichever the fire (lap or tray), as the mission sees it |
 //!
 //! Everything here is immutable once built and queried by time; nothing reads a plant. The
 //! same plan drives the model-only mode ([`crate::modelsim`]) and the physics plant.
 
+pub mod attack;
 pub mod chassis;
 pub mod error;
 pub mod footprint;
@@ -22,7 +25,9 @@ pub mod nozzle;
 pub mod path;
 pub mod profile;
 pub mod stage1;
+pub mod tray;
 
+pub use attack::AttackPlan;
 pub use chassis::{ChassisPathConfig, ChassisReference, ChassisTrajectory};
 pub use error::PlanError;
 pub use footprint::Footprint;
@@ -33,3 +38,4 @@ pub use profile::SpeedProfile;
 pub use stage1::{
     ArmPhase, ArmSample, ChassisStart, Landmark, SideTiming, Stage1Config, Stage1Plan,
 };
+pub use tray::{Cone, TrayPlan};

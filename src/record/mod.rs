@@ -181,7 +181,7 @@ pub struct Recorder {
 
 /// The 3D eye's target and distance: trajectory II and the fire, from the planned path.
 fn framing(mission: &Mission) -> blueprint::Framing {
-    let path = &mission.stage1.chassis.path;
+    let path = mission.stage1.path();
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for i in 0..=64 {
         let p = path.at(path.perimeter * f64::from(i) / 64.0);

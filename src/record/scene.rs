@@ -119,7 +119,7 @@ impl SceneLogger {
         )?;
         // Trajectory II as planned, its junction points A1…A8 and landmarks K1…K5.
         let plan = &mission.stage1;
-        let path = &plan.chassis.path;
+        let path = plan.path();
         let n = 400;
         let strip: Vec<[f32; 3]> = (0..=n)
             .map(|i| {
@@ -148,8 +148,8 @@ impl SceneLogger {
         )?;
         rec.log_static(
             "world/points/K",
-            &rerun::Points3D::new(plan.k.iter().map(|k| [k.x as f32, k.y as f32, 0.03]))
-                .with_labels(plan.k.iter().map(|k| k.name.clone()))
+            &rerun::Points3D::new(plan.k().iter().map(|k| [k.x as f32, k.y as f32, 0.03]))
+                .with_labels(plan.k().iter().map(|k| k.name.clone()))
                 .with_colors([rerun::Color::from_rgb(255, 255, 255)])
                 .with_radii([0.05]),
         )?;
