@@ -11,7 +11,7 @@ use crate::control::{
     ArmSmc, ArmSmcGains, ChassisSmc, ChassisSmcGains, ChassisState, SideslipFeedForward, SlipModel,
     TrackSpeeds, TwistLoop, TwistLoopGains,
 };
-use crate::plan::{ArmPhase, ArmSample, ChassisMotion, ChassisReference, Stage1Plan};
+use crate::plan::{ArmPhase, ArmSample, AttackPlan, ChassisMotion, ChassisReference, Stage1Plan};
 use crate::robot::{ArmDynamics, RobotModel};
 
 /// Settings of the control loop, on either plant. The mission fills it from the scenario: the
@@ -125,7 +125,7 @@ pub struct Sample {
 /// A finished run: the plan it followed, its log and its settings.
 #[derive(Debug, Clone)]
 pub struct RunLog {
-    pub plan: Stage1Plan,
+    pub plan: AttackPlan,
     pub config: LoopConfig,
     pub samples: Vec<Sample>,
 }
@@ -310,7 +310,7 @@ pub fn run<P: Plant>(
         samples.push(sample);
     }
     Ok(RunLog {
-        plan: plan.clone(),
+        plan: AttackPlan::Lap(plan.clone()),
         config: *config,
         samples,
     })
