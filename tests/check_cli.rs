@@ -82,9 +82,11 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
     for s in [
         "class_13a",
         "class_20a",
+        "class_233b",
         "class_34b",
         "class_55a",
         "class_5a",
+        "class_8b",
         "iso11601_89a",
     ] {
         for p in ["model", "physics"] {
@@ -135,7 +137,7 @@ fn a_2_percent_slower_chassis_fails_that_scenarios_timing_figures_and_bless_acce
         }
     }
     let cases = junit_testcases(&junit);
-    assert_eq!(cases.len(), 12);
+    assert_eq!(cases.len(), 16);
     for (class, name, failures) in &cases {
         if class.ends_with("class_20a.toml") {
             assert!(
