@@ -240,6 +240,43 @@ print("ok")
 }
 
 #[test]
+fn rrd_charts_each_rungs_figures_against_its_rating_per_class() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rows, rrd) = (
+        dir.path().join("ladder.json"),
+        dir.path().join("ladder.rrd"),
+    );
+    ok(&rate(&[
+        "--class",
+        "both",
+        "--ratings",
+        "8,13,55",
+        "--out",
+        s(&rows),
+        "--rrd",
+        s(&rrd),
+    ]));
+    assert!(!dir.path().join("ladder.rrd.partial").exists());
+    common::python_check(
+        "tests/reference/check_rate_recording.py",
+        &[rrd.as_os_str(), rows.as_os_str()],
+    );
+    // A recording that cannot be created is refused before any rung runs: exit 2, the file
+    // named, and no output at all (no --out file, no table).
+    let (rows, missing) = (
+        dir.path().join("second.json"),
+        dir.path().join("no_such_dir").join("ladder.rrd"),
+    );
+    let run = rate(&["--ratings", "8", "--out", s(&rows), "--rrd", s(&missing)]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(s(&missing)), "{stderr}");
+    assert!(run.stdout.is_empty());
+    assert!(!rows.exists() && !missing.exists());
+    assert!(!dir.path().join("no_such_dir").exists());
+}
+
+#[test]
 fn bad_input_exits_2_names_the_file_and_field_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ladder.json");

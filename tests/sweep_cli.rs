@@ -447,4 +447,22 @@ fn a_sweep_with_rrd_charts_each_variants_figures_against_the_swept_axis() {
         "tests/reference/check_sweep_recording.py",
         &[rrd.as_os_str(), rows.as_os_str()],
     );
+    // A recording that cannot be created is refused before any variant runs: exit 2, the
+    // file named, no --out file.
+    let (rows, missing) = (
+        dir.path().join("second.json"),
+        dir.path().join("no_such_dir").join("a3.rrd"),
+    );
+    let out = sweep(&[
+        "--set",
+        "arm.a3=1.5:1.9:3",
+        "--out",
+        s(&rows),
+        "--rrd",
+        s(&missing),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(s(&missing)), "{stderr}");
+    assert!(!rows.exists() && !missing.exists());
 }

@@ -1,9 +1,10 @@
 //! `firetwin rate [SCENARIO] [--class A|B|both] [--ratings N,…] [--plant P] [--jobs N]
-//! [--out FILE …] [--quiet]`
+//! [--out FILE …] [--rrd FILE] [--quiet]`
 //!
 //! Exit code 0 once the ladder ran, whatever its verdicts (they are the result), 2 on bad
 //! input: the scenario (parse error, unknown field, a value `run` refuses whatever the fire),
-//! `--ratings`, `--jobs` or `--out`, before anything runs and with no output file.
+//! `--ratings`, `--jobs`, `--out` or `--rrd` (a file that cannot be created), before anything
+//! runs and with no output file.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -46,6 +47,10 @@ pub struct Args {
     /// repeat for both
     #[arg(long, value_name = "FILE")]
     pub out: Vec<PathBuf>,
+    /// Also write the rows as charts to a Rerun recording: each rung's figures (times,
+    /// agent, cells still burning, verdict) against its rating, one series per class
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<PathBuf>,
     /// No progress bar and no closing line on stderr
     #[arg(long)]
     pub quiet: bool,
@@ -76,6 +81,12 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             problem,
         })?;
     let rate = Rate::new(&path, rungs, args.plant)?;
+    // Opened before the rungs run: a path that cannot be written is refused first.
+    let chart = args
+        .rrd
+        .as_deref()
+        .map(|file| crate::record::rate_chart::create(file, &rate.definition))
+        .transpose()?;
     let progress = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -107,6 +118,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             Format::Csv => result.to_csv(),
         };
         super::run::write_atomically(file, &text)?;
+    }
+    if let Some(chart) = chart {
+        crate::record::rate_chart::write(chart, &result)?;
     }
     super::emit(&result.text())?;
     Ok(ExitCode::SUCCESS)

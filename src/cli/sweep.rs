@@ -129,6 +129,12 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let jobs = super::jobs(args.jobs)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let sweep = Sweep::new(&args.scenario, &args.set, args.plant)?;
+    // Opened before the sweep runs: a path that cannot be written is refused first.
+    let chart = args
+        .rrd
+        .as_deref()
+        .map(|file| crate::record::sweep_chart::create(file, &sweep.definition))
+        .transpose()?;
     let variants = match shard {
         Some(s) => s.variants(sweep.count()),
         None => (0..sweep.count()).collect(),
@@ -165,8 +171,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         rows,
     };
     write(&result, &outs)?;
-    if let Some(file) = &args.rrd {
-        crate::record::sweep_chart::write(file, &result)?;
+    if let Some(chart) = chart {
+        crate::record::sweep_chart::write(chart, &result)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -12,7 +12,9 @@
 //! `FILE.partial` (see `interrupt`).
 
 mod blueprint;
+pub mod chart;
 mod plots;
+pub mod rate_chart;
 mod robot;
 mod scene;
 pub mod sweep_chart;

@@ -9,12 +9,9 @@
 
 use std::path::Path;
 
-use rerun::blueprint::{Blueprint, Grid, TimePanel, TimeSeriesView};
-use rerun::RecordingStreamBuilder;
-
-use super::plots::{lighter, PALETTE};
+use super::chart::{err, grid, log_figures, part, style_series, ChartFile};
 use super::RecordError;
-use crate::sweep::table::{Results, RowVerdict, SweepFile};
+use crate::sweep::table::{Definition, Results, RowVerdict, SweepFile};
 
 /// A chart's series: its legend name and how to read it from a row's figures.
 type Figure = (&'static str, fn(&Results) -> Option<f64>);
@@ -97,45 +94,18 @@ fn timeline_name(key: &str, d: u32) -> String {
     }
 }
 
-/// An entity path part: letters, digits, `.`, `_` and `-`; anything else becomes `_`.
-fn part(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "._-".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+/// Opens the sweep's chart file before the sweep runs (see [`ChartFile`]).
+pub fn create(file: &Path, sweep: &Definition) -> Result<ChartFile, RecordError> {
+    ChartFile::create(
+        file,
+        "firetwin_sweep",
+        format!("sweep {}", sweep.inputs_fnv1a),
+    )
 }
 
-fn err(what: &str, e: impl std::fmt::Display) -> RecordError {
-    super::rerun_err(what, e)
-}
-
-/// Writes the sweep's charts to `file` (through `FILE.partial`, as a run's recording).
-pub fn write(file: &Path, result: &SweepFile) -> Result<(), RecordError> {
-    let partial = super::partial_path(file);
-    let rec = crate::interrupt::locked(|cleanup| {
-        cleanup.remove_on_signal(&partial);
-        RecordingStreamBuilder::new("firetwin_sweep")
-            .recording_id(format!("sweep {}", result.sweep.inputs_fnv1a))
-            .save(&partial)
-            .map_err(|e| err(&format!("cannot create {}", file.display()), e))
-    })?;
-    let logged = log(&rec, result);
-    if let Err(e) = logged {
-        drop(rec);
-        crate::interrupt::remove(&partial);
-        return Err(e);
-    }
-    rec.flush_blocking().map_err(|e| err("flush", e))?;
-    drop(rec);
-    crate::interrupt::rename(&partial, file).map_err(|source| RecordError::Io {
-        file: file.to_path_buf(),
-        source,
-    })
+/// Writes the sweep's charts into `chart` and puts the file in place.
+pub fn write(chart: ChartFile, result: &SweepFile) -> Result<(), RecordError> {
+    chart.finish(|rec| log(rec, result))
 }
 
 fn log(rec: &rerun::RecordingStream, result: &SweepFile) -> Result<(), RecordError> {
@@ -212,9 +182,7 @@ fn log(rec: &rerun::RecordingStream, result: &SweepFile) -> Result<(), RecordErr
                 } else {
                     format!("sweep/{axis}/{name}/{}", part(&group))
                 };
-                let figures: Vec<f64> = figures.iter().map(|f| f.unwrap_or(f64::NAN)).collect();
-                rec.log(entity.as_str(), &rerun::Scalars::new(figures))
-                    .map_err(|e| err("sweep chart", e))?;
+                log_figures(rec, &entity, &figures)?;
                 if !entities.iter().any(|(e, ..)| *e == entity) {
                     entities.push((entity, name, g, group.clone()));
                 }
@@ -244,28 +212,7 @@ fn log(rec: &rerun::RecordingStream, result: &SweepFile) -> Result<(), RecordErr
                 }
             })
             .collect();
-        // Each group of the other axes shifts the palette and alternates the shade.
-        let colors = slots.iter().map(|s| {
-            let c = PALETTE[(*s + g) % PALETTE.len()];
-            let [r, g, b] = if g % 2 == 0 { c } else { lighter(c) };
-            rerun::Color::from_rgb(r, g, b)
-        });
-        rec.log_static(
-            entity.as_str(),
-            &rerun::SeriesPoints::new()
-                .with_names(names.iter().cloned())
-                .with_colors(colors.clone())
-                .with_marker_sizes(slots.iter().map(|_| 4.0f32)),
-        )
-        .map_err(|e| err("sweep chart", e))?;
-        rec.log_static(
-            entity.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names(names.iter().cloned())
-                .with_colors(colors)
-                .with_widths(slots.iter().map(|_| 1.5f32)),
-        )
-        .map_err(|e| err("sweep chart", e))?;
+        style_series(rec, entity, &names, &slots, *g)?;
     }
     // One grid of charts against the first axis; the timeline menu picks another.
     let (Some((first_timeline, _)), Some(first_axis)) = (scales.first(), axes.first()) else {
@@ -284,12 +231,10 @@ fn log(rec: &rerun::RecordingStream, result: &SweepFile) -> Result<(), RecordErr
     };
     let names = CHARTS.iter().map(|c| c.name).chain(["reach_m", "verdict"]);
     let views = names.map(|name| {
-        TimeSeriesView::new(format!("{} over {first_timeline}", title(name)))
-            .with_origin(format!("sweep/{first_axis}/{name}"))
-            .into()
+        (
+            format!("{} over {first_timeline}", title(name)),
+            format!("sweep/{first_axis}/{name}"),
+        )
     });
-    Blueprint::new(Grid::new(views).with_grid_columns(3))
-        .with_time_panel(TimePanel::new().with_timeline(first_timeline.clone()))
-        .send(rec, Default::default())
-        .map_err(|e| err("sweep chart", e))
+    grid(rec, views, first_timeline)
 }
