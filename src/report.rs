@@ -18,6 +18,7 @@ pub struct Report {
     pub chassis_tracking: ChassisTracking,
     pub arm_tracking: ArmTracking,
     pub torque: Torque,
+    pub peaks: Peaks,
     pub agent: Agent,
     pub flames: Flames,
     pub hold: Hold,
@@ -36,6 +37,8 @@ pub enum Verdict {
 /// The speeds Stage I was planned at, and why they are below the scenario's.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlanSpeeds {
+    /// The timeline: the paper's or the fast plan (`[stage1] plan`).
+    pub kind: crate::plan::PlanKind,
     /// The fraction of the scenario's speeds (1: as asked).
     pub time_scale: f64,
     pub chassis_speed_mps: f64,
@@ -43,6 +46,10 @@ pub struct PlanSpeeds {
     /// The limit a faster plan would break (absent: none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slowed_by: Option<String>,
+    /// The fast plan: each pass's offset from abeam its face's middle (chassis time, s), and
+    /// the range the arm's reach allowed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pass_offsets_s: Option<[crate::plan::PassOffset; 4]>,
 }
 
 /// One edge K(i) → K(i+1) of Stage I (mission times, s).
@@ -99,6 +106,78 @@ pub struct ArmTracking {
 pub struct Torque {
     pub peak_nm: [f64; 4],
     pub limit_nm: [f64; 4],
+}
+
+/// Over how long the measured positions are differenced for the peak speeds (s): sustained
+/// speeds, not one control step's sensor noise (the window of `optimize`'s joint rates).
+pub const PEAK_WINDOW_S: f64 = 0.05;
+
+/// The largest speeds measured over the whole mission (Home → End), by central differences
+/// of the measured positions over [`PEAK_WINDOW_S`], beside what they are held to: the
+/// scenario's chassis and nozzle speeds and the URDF's joint rates.
+#[derive(Debug, Clone, Serialize)]
+pub struct Peaks {
+    /// The chassis' ground speed (m/s), and the scenario's `chassis.speed_mps`.
+    pub chassis_speed_mps: f64,
+    pub chassis_speed_limit_mps: f64,
+    /// The nozzle point P in the world during the Stage I passes (m/s), and the scenario's
+    /// `arm.nozzle_speed_mps`.
+    pub nozzle_pass_speed_mps: f64,
+    pub nozzle_speed_limit_mps: f64,
+    /// The nozzle in the world at any time, blends and aimed sprays included (m/s).
+    pub nozzle_speed_mps: f64,
+    /// |q̇| per joint (θ1…θ4, rad/s), and the URDF's rated speeds.
+    pub joint_rate_rps: [f64; 4],
+    pub joint_rate_limit_rps: [f64; 4],
+}
+
+impl Peaks {
+    pub fn of(mission: &Mission, samples: &[crate::modelsim::Sample]) -> Self {
+        let dt = mission.scenario.time.control_period_s;
+        let half = ((PEAK_WINDOW_S / 2.0 / dt).round() as usize).max(1);
+        // |Δp| / Δt over the window around sample i, for a point p of up to three coordinates.
+        let rate = |i: usize, f: fn(&crate::modelsim::Sample) -> [f64; 3]| -> f64 {
+            let (a, b) = (i.saturating_sub(half), (i + half).min(samples.len() - 1));
+            let span = samples[b].t - samples[a].t;
+            let (pa, pb) = (f(&samples[a]), f(&samples[b]));
+            let d = (0..3).map(|k| (pb[k] - pa[k]).powi(2)).sum::<f64>().sqrt();
+            if span > 0.0 {
+                d / span
+            } else {
+                0.0
+            }
+        };
+        const JOINTS: [fn(&crate::modelsim::Sample) -> [f64; 3]; 4] = [
+            |x| [x.q[0], 0.0, 0.0],
+            |x| [x.q[1], 0.0, 0.0],
+            |x| [x.q[2], 0.0, 0.0],
+            |x| [x.q[3], 0.0, 0.0],
+        ];
+        let mut peaks = Self {
+            chassis_speed_mps: 0.0,
+            chassis_speed_limit_mps: mission.scenario.chassis.speed_mps.0,
+            nozzle_pass_speed_mps: 0.0,
+            nozzle_speed_limit_mps: mission.scenario.arm.nozzle_speed_mps.0,
+            nozzle_speed_mps: 0.0,
+            joint_rate_rps: [0.0; 4],
+            joint_rate_limit_rps: mission.model.limits.qd_max,
+        };
+        let in_pass = |k: usize| matches!(samples[k].phase, crate::plan::ArmPhase::Pass(_));
+        for i in 0..samples.len() {
+            let chassis = rate(i, |x| [x.chassis[0], x.chassis[1], 0.0]);
+            peaks.chassis_speed_mps = peaks.chassis_speed_mps.max(chassis);
+            let nozzle = rate(i, |x| x.nozzle);
+            peaks.nozzle_speed_mps = peaks.nozzle_speed_mps.max(nozzle);
+            // A window that reaches outside the pass measures the blend beside it.
+            if in_pass(i.saturating_sub(half)) && in_pass((i + half).min(samples.len() - 1)) {
+                peaks.nozzle_pass_speed_mps = peaks.nozzle_pass_speed_mps.max(nozzle);
+            }
+            for (j, joint) in JOINTS.iter().enumerate() {
+                peaks.joint_rate_rps[j] = peaks.joint_rate_rps[j].max(rate(i, *joint));
+            }
+        }
+        peaks
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -193,6 +272,8 @@ impl Report {
             verdict,
             reason,
             plan: PlanSpeeds {
+                kind: mission.stage1.config.layout.plan,
+                pass_offsets_s: mission.stage1.pass_offsets_s,
                 time_scale: mission.stage1.time_scale,
                 chassis_speed_mps: mission.stage1.speed_mps,
                 nozzle_speed_mps: mission.stage1.nozzle_speed_mps,
@@ -229,6 +310,7 @@ impl Report {
                 peak_nm: metrics.torque.peak_nm,
                 limit_nm: metrics.torque.limit_nm,
             },
+            peaks: Peaks::of(mission, &o.samples),
             agent: Agent {
                 kind: s.extinguisher.agent.name().to_string(),
                 charge_kg: charge,
@@ -322,6 +404,26 @@ impl Report {
                 plan.slowed_by.as_deref().unwrap_or("a limit would break")
             );
         }
+        if let Some(offsets) = &plan.pass_offsets_s {
+            let placed: Vec<String> = offsets
+                .iter()
+                .enumerate()
+                .map(|(i, o)| {
+                    format!(
+                        "side {} {:+.2} s (reach {:+.2}…{:+.2})",
+                        i + 1,
+                        o.offset_s,
+                        o.earliest_s,
+                        o.latest_s
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "plan: fast — passes placed from abeam: {}",
+                placed.join(", ")
+            );
+        }
         // What each comparison with the paper is (see README, Status): the timing follows
         // from the standoff chosen from the paper's timing; the tracking is predicted on the
         // Rapier plant, and no check of the controllers on the model-only one (they track their
@@ -396,6 +498,20 @@ impl Report {
             p.nozzle_mean_abs_mm.x,
             p.nozzle_mean_abs_mm.y,
             p.nozzle_mean_abs_mm.z
+        );
+        let k = &self.peaks;
+        let _ = writeln!(
+            out,
+            "peak speeds: chassis {:.3} m/s (≤ {:.3}), nozzle {:.3} m/s in the passes (≤ {:.3}), {:.3} m/s overall; joints {} rad/s",
+            k.chassis_speed_mps,
+            k.chassis_speed_limit_mps,
+            k.nozzle_pass_speed_mps,
+            k.nozzle_speed_limit_mps,
+            k.nozzle_speed_mps,
+            (0..4)
+                .map(|j| format!("{:.2}/{:.2}", k.joint_rate_rps[j], k.joint_rate_limit_rps[j]))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         let g = &self.agent;
         let _ = writeln!(

@@ -257,6 +257,10 @@ pub struct Scenario {
     pub robot: RobotSpec,
     pub chassis: ChassisSpec,
     pub arm: ArmSpec,
+    /// Stage I's timeline: `plan = "paper"` (the default) or `"fast"`, and the fast plan's
+    /// settings (see [`crate::plan::LayoutConfig`]).
+    #[serde(default)]
+    pub stage1: crate::plan::LayoutConfig,
     /// Agent-effect calibration overrides for this agent on this fire class.
     #[serde(default)]
     pub agent: AgentEffectPatch,

@@ -25,7 +25,7 @@ use crate::modelsim::{
     ControlMetrics, Controllers, DisturbanceSignal, ModelPlant, ModelRunConfig, Plant, RunLog,
     Sample, Sensed,
 };
-use crate::plan::{ChassisMotion, ChassisReference, Stage1Config, Stage1Plan};
+use crate::plan::{ChassisMotion, ChassisReference, PlanKind, Stage1Config, Stage1Plan};
 use crate::robot::RobotModel;
 use crate::scenario::{Scenario, ScenarioError, ValveMode};
 use aim::{aim_at, nozzle_world};
@@ -412,6 +412,7 @@ impl Mission {
         let stage_config = Stage1Config {
             chassis: chassis_path,
             pass,
+            layout: scenario.stage1,
             payload_kg,
             gravity_mps2: scenario.gravity_mps2,
             ..defaults
@@ -460,13 +461,31 @@ impl Mission {
                 ),
             ));
         };
+        // The fast plan begins the top spray during the last edge: its last return ends in
+        // the aim (at K5), and the valve opens there.
+        let (stage1, q_from, blend_s) = match stage1.config.layout.plan {
+            PlanKind::Paper => {
+                let q_carry = stage1.q_carry;
+                (stage1, q_carry, sp.blend_s)
+            }
+            PlanKind::Fast => {
+                let plan =
+                    stage1
+                        .finishing_at(&model, top.q)
+                        .map_err(|source| MissionError::Plan {
+                            file: file.to_path_buf(),
+                            source,
+                        })?;
+                (plan, top.q, 0.0)
+            }
+        };
         let top_spray = AimedSpray::new(
             Stage::TopSpray,
             end,
             centre_top,
-            stage1.q_carry,
+            q_from,
             top.q,
-            sp.blend_s,
+            blend_s,
             sp.top_spray_s,
         )
         .arriving(stage1.chassis.clone(), stage1.k[4].t)

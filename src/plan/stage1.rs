@@ -63,6 +63,63 @@ pub enum ChassisStart {
     Cruise,
 }
 
+/// Which timeline Stage I follows (scenario `[stage1] plan`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanKind {
+    /// The paper's: each pass centred abeam its face, the arm back in its carry pose at every
+    /// K, one full lap K1 → K5, the top spray from the carry pose after K5.
+    #[default]
+    Paper,
+    /// Planned for time ([`Stage1Plan`]'s "fast plan"): the passes placed along the lap by
+    /// optimisation, one blend straight from each pass to the next, and the top spray begun
+    /// during the last edge.
+    Fast,
+}
+
+/// `[stage1]`: the plan's timeline and the fast plan's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LayoutConfig {
+    pub plan: PlanKind,
+    /// Fast plan: the shortest joint-space blend from the end of one pass to the start of
+    /// the next (s; the paper's plan takes a return and an approach, 0.8 s each).
+    pub blend_s: f64,
+    /// Fast plan: what a placed pass keeps in hand of the arm's reach along its line, ahead
+    /// and behind the nozzle, for the chassis' errors that the compensation takes up (m).
+    pub reach_margin_m: f64,
+}
+
+impl Default for LayoutConfig {
+    fn default() -> Self {
+        Self {
+            plan: PlanKind::Paper,
+            blend_s: 0.8,
+            reach_margin_m: PASS_LEAD_MARGIN_M,
+        }
+    }
+}
+
+impl LayoutConfig {
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(self.blend_s > 0.0 && self.blend_s.is_finite()) {
+            return Err(PlanError::Invalid {
+                field: "stage1.blend_s",
+                value: self.blend_s,
+                expected: "a finite time > 0 s",
+            });
+        }
+        if !(self.reach_margin_m >= 0.0 && self.reach_margin_m <= 1.0) {
+            return Err(PlanError::Invalid {
+                field: "stage1.reach_margin_m",
+                value: self.reach_margin_m,
+                expected: "a distance in [0, 1] m",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Everything Stage I's plan needs besides the robot and the fire.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -70,6 +127,8 @@ pub struct Stage1Config {
     pub chassis: ChassisPathConfig,
     pub pass: PassConfig,
     pub start: ChassisStart,
+    /// The timeline: the paper's (default) or the fast plan.
+    pub layout: LayoutConfig,
     /// Point mass at the nozzle for the torque check (kg).
     pub payload_kg: f64,
     /// Gravitational acceleration for the torque check (m/s²).
@@ -82,6 +141,7 @@ impl Default for Stage1Config {
             chassis: ChassisPathConfig::default(),
             pass: PassConfig::default(),
             start: ChassisStart::default(),
+            layout: LayoutConfig::default(),
             payload_kg: 0.0,
             gravity_mps2: crate::robot::GRAVITY,
         }
@@ -100,6 +160,16 @@ const SPARE_TO_APPROACH: f64 = 0.5;
 /// What the nozzle keeps in hand of its reach along a pass line, for the chassis' errors that
 /// the compensation takes up (m).
 const PASS_LEAD_MARGIN_M: f64 = 0.15;
+/// The fast plan's last return to the top spray's aim may last up to this many times its
+/// shortest before a rate or torque limit is reported.
+const FINISH_MAX_STRETCH: usize = 4;
+/// The share of a joint's rated speed a pass placed by the fast plan may ask for: the rest is
+/// left for the controller's corrections (a design choice).
+const PLACED_RATE_SHARE: f64 = 0.9;
+/// Step of the search for the range of a pass's offset along the lap (s of chassis time).
+const OFFSET_STEP_S: f64 = 0.02;
+/// The farthest a pass is moved from abeam its face's middle (s of chassis time).
+const MAX_OFFSET_S: f64 = 3.0;
 /// Bisection steps for the fastest plan that keeps the limits (2⁻¹² of the range).
 const TIME_SCALE_BISECTIONS: usize = 12;
 
@@ -169,6 +239,21 @@ pub struct Quintic {
 impl Quintic {
     pub fn new(t0: f64, t1: f64, from: &JointReference, to: &JointReference) -> Self {
         let t = t1 - t0;
+        if t <= 0.0 {
+            // No time to move: `to` at once.
+            return Self {
+                t0,
+                duration: 0.0,
+                c: [
+                    to.q,
+                    to.qd,
+                    0.5 * to.qdd,
+                    Vector4::zeros(),
+                    Vector4::zeros(),
+                    Vector4::zeros(),
+                ],
+            };
+        }
         let (q0, v0, a0) = (from.q, from.qd, from.qdd);
         let (q1, v1, a1) = (to.q, to.qd, to.qdd);
         let d = q1 - q0;
@@ -225,9 +310,24 @@ pub struct Stage1Plan {
     pub k: [Landmark; 5],
     /// Fixed arm pose between passes.
     pub q_carry: Vector4<f64>,
+    /// The pose the last return ends in: the carry pose, or the top spray's aim when the fast
+    /// plan begins it during the last edge ([`Stage1Plan::finishing_at`]).
+    pub q_end: Vector4<f64>,
+    /// Fast plan: how far each pass's middle is moved from abeam its face's middle, in the
+    /// chassis' time (s; > 0: later, with the chassis further along), and the range the
+    /// arm's reach allowed for it.
+    pub pass_offsets_s: Option<[PassOffset; 4]>,
     pub check: PlanCheck,
     approach: [Quintic; 4],
     retreat: [Quintic; 4],
+}
+
+/// Fast plan: where one pass was placed, and the range its reach allowed (chassis time, s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PassOffset {
+    pub offset_s: f64,
+    pub earliest_s: f64,
+    pub latest_s: f64,
 }
 
 /// How far ahead of and behind the chassis the nozzle can run along a side's pass line, at
@@ -248,6 +348,67 @@ fn pass_lead_reach(model: &RobotModel, path: &super::path::ChassisPath, pass: &P
     lead
 }
 
+/// Fast plan: the range of a pass's offset δ (chassis time, s) around abeam its face's
+/// middle, with the chassis at cruise speed `v` on its path: the offsets, in steps of
+/// [`OFFSET_STEP_S`] out from 0 each way up to [`MAX_OFFSET_S`], at which every point of the
+/// pass (sampled every 2 % of it and at its ends) and the point `margin_m` ahead and behind
+/// it along the pass are within reach and the joint limits, and the pass asks no joint for
+/// more than [`PLACED_RATE_SHARE`] of its rated speed. (0, 0) when abeam already fails (the
+/// check of the plan then names the point).
+fn pass_range(
+    model: &RobotModel,
+    path: &super::path::ChassisPath,
+    pass: &NozzlePass,
+    v: f64,
+    s_mid: f64,
+    margin_m: f64,
+) -> (f64, f64) {
+    const SAMPLES: usize = 50;
+    let fits = |delta: f64| {
+        (0..=SAMPLES).all(|k| {
+            let u = pass.duration() * k as f64 / SAMPLES as f64;
+            let s = s_mid + v * (delta + u - 0.5 * pass.duration());
+            let p = path.at(s);
+            let motion = ChassisMotion {
+                x: p.x,
+                y: p.y,
+                phi: p.heading,
+                v,
+                w: v * p.curvature,
+                v_dot: 0.0,
+                w_dot: v * v * p.dcurvature_ds,
+                v_lat: 0.0,
+            };
+            let target = pass.target(pass.t_start + u);
+            let Ok(j) = joint_reference(model, &motion, &target, true) else {
+                return false;
+            };
+            let rates_ok =
+                (0..4).all(|i| j.qd[i].abs() <= PLACED_RATE_SHARE * model.limits.qd_max[i]);
+            let along = target.v.normalize() * margin_m;
+            rates_ok
+                && [along, -along].iter().all(|d| {
+                    let shifted = NozzleTarget {
+                        p: target.p + d,
+                        ..target
+                    };
+                    joint_reference(model, &motion, &shifted, true).is_ok()
+                })
+        })
+    };
+    if !fits(0.0) {
+        return (0.0, 0.0);
+    }
+    let steps = (MAX_OFFSET_S / OFFSET_STEP_S).round() as usize;
+    let reach = |sign: f64| {
+        (1..=steps)
+            .take_while(|&k| fits(sign * k as f64 * OFFSET_STEP_S))
+            .last()
+            .map_or(0.0, |k| sign * k as f64 * OFFSET_STEP_S)
+    };
+    (reach(-1.0), reach(1.0))
+}
+
 impl Stage1Plan {
     /// Builds and checks the plan: every sampled arm reference must be reachable, inside the
     /// joint limits and rated speeds, and need less than the rated torque to follow.
@@ -257,6 +418,7 @@ impl Stage1Plan {
         config: &Stage1Config,
     ) -> Result<Self, PlanError> {
         config.pass.validate()?;
+        config.layout.validate()?;
         if !(config.payload_kg >= 0.0 && config.payload_kg.is_finite()) {
             return Err(PlanError::Invalid {
                 field: "payload_kg",
@@ -315,6 +477,9 @@ impl Stage1Plan {
         pass_paths: &[PassPath; 4],
         scale: f64,
     ) -> Result<Self, PlanError> {
+        if config.layout.plan == PlanKind::Fast {
+            return Self::timed_fast(model, config, path, pass_paths, scale);
+        }
         let pass_cfg = &PassConfig {
             speed_mps: config.pass.speed_mps * scale,
             approach_s: config.pass.approach_s / scale,
@@ -445,6 +610,28 @@ impl Stage1Plan {
             }
         }
 
+        Self::assemble(
+            model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, false,
+        )
+    }
+
+    /// The arm's blends for a timeline, and the check. `direct`: one blend from each pass
+    /// straight to the next (the fast plan) instead of a return to the carry pose and an
+    /// approach from it.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        model: &RobotModel,
+        config: &Stage1Config,
+        pass_cfg: &PassConfig,
+        scale: f64,
+        v: f64,
+        nozzle: [f64; 4],
+        chassis: ChassisTrajectory,
+        passes: [NozzlePass; 4],
+        timing: [SideTiming; 4],
+        k: [Landmark; 5],
+        direct: bool,
+    ) -> Result<Self, PlanError> {
         // The carry pose: at the pass's lead, lateral offset, height and pitch.
         let base = Vector3::from(model.chassis.arm_base);
         let lateral = chassis.path.line_offset + pass_cfg.inset_m;
@@ -479,6 +666,15 @@ impl Stage1Plan {
             let (start, end) = (start?, end?);
             approach[i] = Quintic::new(timing[i].t_k, timing[i].t_pass_start, &carry, &start);
             retreat[i] = Quintic::new(timing[i].t_pass_end, timing[i].t_return_end, &end, &carry);
+            if direct && i > 0 {
+                // From the end of the last pass straight to this one's start, over both
+                // halves of the gap (K(i) is its middle).
+                let from = retreat[i - 1];
+                let end_prev = from.at(from.t0);
+                let blend = Quintic::new(from.t0, timing[i].t_pass_start, &end_prev, &start);
+                retreat[i - 1] = blend;
+                approach[i] = blend;
+            }
         }
         let mut plan = Self {
             config: *config,
@@ -491,6 +687,8 @@ impl Stage1Plan {
             timing,
             k,
             q_carry,
+            q_end: q_carry,
+            pass_offsets_s: None,
             check: PlanCheck {
                 samples: 0,
                 peak_qd: [0.0; 4],
@@ -503,16 +701,242 @@ impl Stage1Plan {
         Ok(plan)
     }
 
+    /// The fast plan with every speed scaled by `scale` ≤ 1 (see [`Self::timed`]).
+    ///
+    /// The lap runs at the scenario's chassis speed and the passes at the nozzle speed (long
+    /// faces slower, as in the paper's plan). What is planned for time:
+    /// * each pass's middle is moved from abeam its face's middle by an offset δᵢ of the
+    ///   chassis' time ([`pass_range`]: the range in which the whole pass, and its
+    ///   target `reach_margin_m` ahead and behind, is within the arm's reach and at most
+    ///   [`PLACED_RATE_SHARE`] of each joint's rated speed);
+    /// * between two passes the arm blends straight from one to the next, in at least
+    ///   `stage1.blend_s` (K2…K4 are the blends' middles);
+    /// * K1 is `arm.pass.approach_s` before the first pass; after the last pass the chassis
+    ///   ramps to rest and the arm blends to the top spray's aim ([`Self::finishing_at`]; K5
+    ///   is where it arrives), so Stage I is less than a lap.
+    ///
+    /// K1 → K5 is `approach_s + T₁/2 + (τ₄ − τ₁) + δ₄ − δ₁ + T₄/2 + return`, with τᵢ the
+    /// chassis' time abeam face i's middle and Tᵢ the passes' durations: the offsets minimise
+    /// δ₄ − δ₁ subject to lo_i ≤ δᵢ ≤ hi_i and δᵢ₊₁ − δᵢ ≥ gᵢ (each gap between passes at
+    /// least the blend), a chain of difference constraints whose optimum is exact: the
+    /// latest δ₁ that leaves the chain feasible, each later δ as early as the chain and its
+    /// range allow. The middle passes then share the slack of the chain evenly.
+    fn timed_fast(
+        model: &RobotModel,
+        config: &Stage1Config,
+        path: &super::path::ChassisPath,
+        pass_paths: &[PassPath; 4],
+        scale: f64,
+    ) -> Result<Self, PlanError> {
+        let layout = &config.layout;
+        let pass_cfg = &PassConfig {
+            speed_mps: config.pass.speed_mps * scale,
+            approach_s: config.pass.approach_s / scale,
+            return_s: config.pass.return_s / scale,
+            ..config.pass
+        };
+        let blend = layout.blend_s / scale;
+        let v = config.chassis.speed_mps * scale;
+        let lead = pass_lead_reach(model, path, pass_cfg) - PASS_LEAD_MARGIN_M;
+        let nozzle: [f64; 4] = std::array::from_fn(|i| {
+            let length = pass_paths[i].length();
+            let bound = if lead > 0.0 && length > 2.0 * lead {
+                v / (1.0 - 2.0 * lead / length)
+            } else {
+                f64::INFINITY
+            };
+            pass_cfg.speed_mps.min(bound)
+        });
+        let dur: [f64; 4] = std::array::from_fn(|i| pass_paths[i].length() / nozzle[i]);
+        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid());
+        let pitch = pass_cfg.pitch() - model.spray_tilt();
+        let ranges: [(f64, f64); 4] = std::array::from_fn(|i| {
+            let pass = NozzlePass {
+                side: i + 1,
+                path: pass_paths[i],
+                speed: nozzle[i],
+                pitch,
+                t_start: 0.0,
+            };
+            pass_range(model, path, &pass, v, s_mid[i], layout.reach_margin_m)
+        });
+        // The offsets used: the reach's ranges shrunk towards abeam by `share`.
+        let place = |share: f64| -> Result<Self, PlanError> {
+            let used: [(f64, f64); 4] = ranges.map(|(lo, hi)| (share * lo, share * hi));
+            // gᵢ: the least δᵢ₊₁ − δᵢ that leaves the blend between passes i and i + 1.
+            let g: [f64; 3] = std::array::from_fn(|i| {
+                blend + 0.5 * (dur[i] + dur[i + 1]) - (s_mid[i + 1] - s_mid[i]) / v
+            });
+            let chain = |i: usize, j: usize| g[i..j].iter().sum::<f64>();
+            let mut d1 = used[0].1;
+            for (j, range) in used.iter().enumerate().skip(1) {
+                d1 = d1.min(range.1 - chain(0, j));
+            }
+            let mut delta = [d1; 4];
+            for j in 1..4 {
+                delta[j] = used[j].0.max(delta[j - 1] + g[j - 1]);
+            }
+            if let Some(j) =
+                (0..4).find(|&j| delta[j] > used[j].1 + 1e-9 || delta[j] < used[j].0 - 1e-9)
+            {
+                return Err(PlanError::Layout {
+                    problem: format!(
+                        "the passes cannot be placed: side {}'s would have to move {:.3} s from abeam \
+                         its face, and its reach allows [{:.3}, {:.3}] s (lower stage1.blend_s or \
+                         the chassis speed)",
+                        j + 1,
+                        delta[j],
+                        used[j].0,
+                        used[j].1
+                    ),
+                });
+            }
+            // The middle passes share the chain's slack evenly where their ranges allow.
+            let slack = (delta[3] - delta[0] - chain(0, 3)).max(0.0);
+            for j in 1..3 {
+                let even = delta[j - 1] + g[j - 1] + slack / 3.0;
+                let latest = used[j].1.min(delta[3] - chain(j, 3));
+                delta[j] = even.clamp(delta[j - 1] + g[j - 1], latest.max(delta[j - 1] + g[j - 1]));
+                delta[j] = delta[j].max(used[j].0);
+            }
+            // Times from K1 (chassis at s_k1, at cruise from the end of the ramp up).
+            let s_pass_start0 = s_mid[0] + v * (delta[0] - 0.5 * dur[0]);
+            let s_k1 = s_pass_start0 - v * pass_cfg.approach_s;
+            let s_last_end = s_mid[3] + v * (delta[3] + 0.5 * dur[3]);
+            let from_rest = config.start == ChassisStart::FromRest;
+            let profile = SpeedProfile::new(
+                v,
+                config.chassis.max_accel_mps2,
+                s_last_end - s_k1,
+                from_rest,
+            );
+            let chassis = ChassisTrajectory {
+                s_start: s_k1 - profile.ramp_up_m(),
+                path: path.clone(),
+                profile,
+            };
+            let t_k1 = profile.ramp_up_s;
+            let t_at = |s: f64| t_k1 + (s - s_k1) / v;
+            let passes: [NozzlePass; 4] = std::array::from_fn(|i| NozzlePass {
+                side: i + 1,
+                path: pass_paths[i],
+                speed: nozzle[i],
+                pitch,
+                t_start: t_at(s_mid[i]) + delta[i] - 0.5 * dur[i],
+            });
+            let t_k: [f64; 5] = std::array::from_fn(|i| match i {
+                0 => t_k1,
+                4 => passes[3].t_end() + pass_cfg.return_s,
+                _ => 0.5 * (passes[i - 1].t_end() + passes[i].t_start),
+            });
+            let landmark = |name: String, t: f64| {
+                let r = chassis.reference(t);
+                Landmark {
+                    name,
+                    s: r.s,
+                    t,
+                    x: r.x,
+                    y: r.y,
+                    phi: r.phi,
+                }
+            };
+            let k: [Landmark; 5] = std::array::from_fn(|i| landmark(format!("K{}", i + 1), t_k[i]));
+            let timing: [SideTiming; 4] = std::array::from_fn(|i| SideTiming {
+                side: i + 1,
+                t_k: t_k[i],
+                t_pass_start: passes[i].t_start,
+                t_pass_end: passes[i].t_end(),
+                t_return_end: t_k[i + 1],
+            });
+            let mut plan = Self::assemble(
+                model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, true,
+            )?;
+            plan.pass_offsets_s = Some(std::array::from_fn(|i| PassOffset {
+                offset_s: delta[i],
+                earliest_s: ranges[i].0,
+                latest_s: ranges[i].1,
+            }));
+            Ok(plan)
+        };
+        // The ranges keep each pass within reach; the blends between passes placed at their
+        // ends may still cross a joint limit or rate. Then the offsets are shrunk towards
+        // abeam, by bisection, to the largest share of the ranges whose blends keep them too.
+        let blocked = |e: &PlanError| e.is_rate_limit() || matches!(e, PlanError::Unreachable(_));
+        let mut best = match place(1.0) {
+            Err(e) if blocked(&e) => None,
+            done => return done,
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for step in 0..=TIME_SCALE_BISECTIONS {
+            let share = if step == 0 { 0.0 } else { 0.5 * (lo + hi) };
+            match place(share) {
+                Ok(plan) => {
+                    best = Some(plan);
+                    lo = share;
+                }
+                Err(e) if blocked(&e) && step == 0 => return Err(e),
+                Err(e) if blocked(&e) => hi = share,
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(best.expect("abeam placement checked"))
+    }
+
     pub fn duration(&self) -> f64 {
         self.chassis.duration()
     }
 
-    /// The same plan with the chassis running on `extra_m` further at cruise speed after K5
-    /// before it ramps to rest (the arm is in its carry pose there: nothing else changes).
+    /// The same plan with the chassis running on `extra_m` further at cruise speed before it
+    /// ramps to rest (after K5, where the arm is in its carry pose; in the fast plan after the
+    /// last pass, which moves K5 with the chassis).
     pub fn running_on(&self, extra_m: f64) -> Self {
         let mut plan = self.clone();
         plan.chassis.profile.cruise_m += extra_m.max(0.0);
+        if plan.config.layout.plan == PlanKind::Fast {
+            plan.k[4] = plan.landmark_at("K5", plan.k[4].t);
+        }
         plan
+    }
+
+    /// The landmark `name` where the chassis reference is at time t.
+    fn landmark_at(&self, name: &str, t: f64) -> Landmark {
+        let r = self.chassis.reference(t);
+        Landmark {
+            name: name.into(),
+            s: r.s,
+            t,
+            x: r.x,
+            y: r.y,
+            phi: r.phi,
+        }
+    }
+
+    /// Fast plan: the last return ends in `q_end` (the top spray's aim) instead of the carry
+    /// pose, so that the top spray begins during the last edge. The return lasts at least
+    /// `arm.pass.return_s` (scaled as the plan), longer by quarters of it where that is too
+    /// fast for a joint (K5, its end, moves with it); the plan is checked again.
+    pub fn finishing_at(&self, model: &RobotModel, q_end: Vector4<f64>) -> Result<Self, PlanError> {
+        let shortest = self.config.pass.return_s / self.time_scale;
+        let mut last = None;
+        for quarter in 0..=(4 * FINISH_MAX_STRETCH) {
+            let mut plan = self.clone();
+            let t0 = plan.timing[3].t_pass_end;
+            let t1 = t0 + shortest * (1.0 + 0.25 * quarter as f64);
+            let end = self.retreat[3].at(t0);
+            plan.retreat[3] = Quintic::new(t0, t1, &end, &JointReference::hold(q_end));
+            plan.timing[3].t_return_end = t1;
+            plan.k[4] = plan.landmark_at("K5", t1);
+            plan.q_end = q_end;
+            match plan.verify(model) {
+                Ok(check) => {
+                    plan.check = check;
+                    return Ok(plan);
+                }
+                Err(e) if e.is_rate_limit() => last = Some(e),
+                Err(e) => return Err(e),
+            }
+        }
+        Err(last.expect("at least one try"))
     }
 
     pub fn chassis_reference(&self, t: f64) -> ChassisReference {
@@ -543,6 +967,9 @@ impl Stage1Plan {
     fn arm_sample(&self, model: &RobotModel, t: f64, check: bool) -> Result<ArmSample, IkError> {
         let phase = self.phase(t);
         let (joint, nozzle_target) = match phase {
+            ArmPhase::Carry if t >= self.timing[3].t_return_end => {
+                (JointReference::hold(self.q_end), None)
+            }
             ArmPhase::Carry => (JointReference::hold(self.q_carry), None),
             ArmPhase::Approach(i) => (self.approach[i - 1].at(t), None),
             ArmPhase::Return(i) => (self.retreat[i - 1].at(t), None),
