@@ -123,7 +123,11 @@ pub fn style_series(
 ) -> Result<(), RecordError> {
     let colors = slots.iter().map(|s| {
         let c = PALETTE[(*s + group) % PALETTE.len()];
-        let [r, g, b] = if group % 2 == 0 { c } else { lighter(c) };
+        let [r, g, b] = if group.is_multiple_of(2) {
+            c
+        } else {
+            lighter(c)
+        };
         rerun::Color::from_rgb(r, g, b)
     });
     rec.log_static(

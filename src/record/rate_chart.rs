@@ -16,11 +16,14 @@ use crate::rate::{Definition, RateFile, RungRow, RungVerdict};
 /// The timeline the rungs are logged on.
 pub const TIMELINE: &str = "rating";
 
-/// One chart: entity name, title (with units), its series' names and how to read them.
+/// A chart's series: its legend name and how to read it from a rung's row.
+type Figure = (&'static str, fn(&RungRow) -> Option<f64>);
+
+/// One chart: entity name, title (with units) and its series.
 struct Chart {
     name: &'static str,
     title: &'static str,
-    series: &'static [(&'static str, fn(&RungRow) -> Option<f64>)],
+    series: &'static [Figure],
 }
 
 fn verdict(row: &RungRow) -> Option<f64> {
