@@ -9,7 +9,7 @@
 //! * `plant, N iterations`: one `Plant::step` of the full robot on the ground (arm
 //!   articulated) plus the gravity-and-PD arm command that keeps the arm at its pose
 //!   (≈ 0.4 µs of `ArmDynamics::gravity_torque`); the tracks drive a slow circle so that the
-//!   contacts, the conveyor and the drive model all work.
+//!   track force model (ground rays, normal loads, friction) and the belt solve all work.
 //! * the plant with the arm welded, without the arm, and the arm on the test stand, at the
 //!   default solver iterations.
 

@@ -58,7 +58,7 @@ struct Case {
     verdict: &'static str,
     reason: &'static str,
     /// Report figures the fault must drive at least this far (the clean physics 20A run has
-    /// max e1 5.5 mm, a largest sideslip of 15.3° and the nozzle 0.26 mm off in x on average).
+    /// max e1 5.3 mm, a largest sideslip of 14.9° and the nozzle 0.22 mm off in x on average).
     shows: &'static [(&'static str, f64)],
 }
 
@@ -66,10 +66,11 @@ fn cases() -> Vec<Case> {
     vec![
         Case {
             // A low-friction patch (μ = 0.15) across side 1 of the lap, on the Rapier plant
-            // (the model-only plant has no friction). The tracks lose their grip there: the
-            // chassis falls 0.43 m behind its reference and drifts by 27° (the report shows
-            // it), while the nozzle, compensating the sensed chassis, still covers the side
-            // and the fire goes out.
+            // (the model-only plant has no friction). The tracks lose their grip there: with
+            // the track force model the chassis falls 40 mm behind its reference (8× the
+            // clean run's 5.3 mm; the shoe model it replaced lost 0.43 m, see BENCHMARKS.md)
+            // and drifts by more than 20° (the report shows it), while the nozzle,
+            // compensating the sensed chassis, still covers the side and the fire goes out.
             name: "low_friction_patch",
             plant: "physics",
             edit: Box::new(appended(
@@ -78,7 +79,8 @@ fn cases() -> Vec<Case> {
             verdict: "pass",
             reason: "fire out",
             shows: &[
-                ("chassis_tracking.max_e1_mm", 100.0),
+                // 4× the clean run's e1: the patch visibly costs tracking.
+                ("chassis_tracking.max_e1_mm", 20.0),
                 ("chassis_tracking.max_sideslip_deg", 20.0),
             ],
         },

@@ -7,7 +7,7 @@ mod plant_support;
 use firetwin::sim::{
     ArmMode, InitialState, Obstacle, Plant, PlantConfig, StepReport, TrackCommand,
 };
-use nalgebra::Vector4;
+use nalgebra::{Vector3, Vector4};
 use plant_support::{coulomb_skid_steer, model, run_holding, ComputedTorque};
 
 const G: f64 = 9.81;
@@ -117,7 +117,7 @@ fn straight_line_reaches_and_holds_0_88_mps() {
         (reference_at_0_2 - 0.4).abs() < 1e-9,
         "ramp: {reference_at_0_2} m/s at 0.2 s"
     );
-    // The belt lags the ramp only by the drive's elasticity taking up the traction.
+    // The belt lags the ramp only by the servo taking up the traction (its stiff gain).
     assert!(
         (belt_at_0_2 - 0.4).abs() < 0.01 * 0.4,
         "belt at 0.2 s: {belt_at_0_2} m/s"
@@ -143,10 +143,10 @@ fn straight_line_reaches_and_holds_0_88_mps() {
 }
 
 /// Steady skid-steer motion against the quasi-static Coulomb prediction
-/// ([`coulomb_skid_steer`]): the twist that balances the friction of every track shoe,
-/// computed from the shoes' positions, the normal loads the physics puts on them and the
+/// ([`coulomb_skid_steer`]): the twist that balances the friction of every track station,
+/// computed from the stations' positions, the normal loads the physics puts on them and the
 /// belt speeds alone. Ideal (slip-free) skid steering would turn at w = (v_r − v_l)/gauge; the
-/// shoes must also scrub sideways, and the moment that scrubbing resists with is balanced only
+/// stations must also scrub sideways, and the moment that scrubbing resists with is balanced only
 /// by longitudinal slip, which Coulomb's law predicts. Tolerance 2 %: the prediction is
 /// quasi-static and leaves out inertial forces, the centripetal pull on the arm and the
 /// chassis turning about a point off their centres of mass (m w² r ≈ 2 % of the friction
@@ -260,7 +260,7 @@ fn low_friction_slip_shows_as_a_gap_between_track_and_body_speed() {
             mu * G
         );
         if mu < 0.5 {
-            // All shoes slide forward: friction μ N over the whole weight, a = μ g.
+            // All stations slide forward: friction μ N over the whole weight, a = μ g.
             assert!(
                 (accel - mu * G).abs() < 0.03 * mu * G,
                 "slipping acceleration {accel}"
@@ -284,18 +284,18 @@ fn low_friction_slip_shows_as_a_gap_between_track_and_body_speed() {
 }
 
 /// The drive's force limit: with 300 N per track the motors cannot follow the 2 m/s² ramp;
-/// they saturate and the robot accelerates at 2 F / (M − m_belts), whatever the ramp asks (the
-/// belts, on the ground side of the drive, are pushed by the ground, not by the motors).
+/// they saturate and the robot accelerates at 2 F / (M + 2 m_b), whatever the ramp asks. Each
+/// motor's force spins up its belt (inertia m_b on the belt's own degree of freedom, the
+/// belt's mass being in M) and passes the rest to the ground: F − m_b a per track, the
+/// gripping belt accelerating with the chassis; the robot takes M a = 2 (F − m_b a).
 #[test]
 fn track_force_limit_caps_the_acceleration() {
     let config = PlantConfig {
         track_max_force_n: 300.0,
         ..ramp_2_mps2()
     };
-    let belts = 2.0
-        * (config.track_belt_mass_kg
-            + config.road_wheels_per_track as f64 * config.track_shoe_mass_kg);
-    let predicted = 2.0 * config.track_max_force_n / (robot_mass() - belts);
+    let belts = 2.0 * config.track_belt_mass_kg;
+    let predicted = 2.0 * config.track_max_force_n / (robot_mass() + belts);
     let mut rig = Rig::new(config);
     rig.settle(0.3);
     let dt = rig.plant.config().control_period_s;
@@ -414,18 +414,24 @@ fn pushing_against_the_crib_stalls_or_spins_the_tracks() {
     }
 }
 
-/// The track shoes stay where the URDF's tracks are: their welds carry the chassis weight and
-/// the traction with less than a millimetre of give, and the ground carries the robot's whole
-/// weight (the shoes' mass was taken out of the chassis, not added).
+/// The stations' loads at rest balance the robot's weight and its moments (statics: the
+/// loads sum to M g and their moment about the centre of mass vanishes), and, equal linear
+/// springs under a rigid chassis, they are an affine function of the stations' positions.
+/// While the robot turns, every loaded station's friction is antiparallel to the belt's slip
+/// there (Coulomb's maximal dissipation, to 1e-6 rad) and μ N where the slip exceeds the
+/// regularisation speed.
 #[test]
-fn track_shoes_hold_their_stations_and_carry_the_weight() {
+fn station_loads_balance_the_weight_and_friction_opposes_the_slip() {
+    let model = model();
     let mass = robot_mass();
     let config = PlantConfig {
         arm: ArmMode::Welded,
         ..ramp_2_mps2()
     };
-    let mut plant = Plant::new(&model(), &config, &InitialState::default()).unwrap();
-    let mut worst: f64 = 0.0;
+    let mut plant = Plant::new(&model, &config, &InitialState::default()).unwrap();
+    let law = plant.contact_law();
+    println!("contact law {law:?}");
+    let mut checked = 0;
     for k in 0..3000 {
         let cmd = if k < 1000 {
             TrackCommand::default()
@@ -436,29 +442,85 @@ fn track_shoes_hold_their_stations_and_carry_the_weight() {
             }
         };
         plant.step(&Default::default(), &cmd).unwrap();
-        let chassis = plant.chassis_pose();
-        for st in plant.track_stations() {
-            let nominal = chassis * nalgebra::Point3::from(st.layout.centre);
-            worst = worst.max((st.centre - nominal.coords).norm());
-        }
+        let stations = plant.track_stations();
         if k == 999 {
-            let load: f64 = plant
-                .track_stations()
+            // The robot's centre of mass from the URDF links' poses and inertials.
+            let poses = plant.link_poses();
+            let com = model
+                .urdf
+                .links
                 .iter()
-                .map(|s| s.ground_force_n.z)
+                .map(|l| {
+                    let at = poses[&l.name]
+                        * nalgebra::Point3::from(Vector3::from(l.inertial.origin.xyz.0));
+                    at.coords * l.inertial.mass.value
+                })
+                .sum::<Vector3<f64>>()
+                / mass;
+            let force: Vector3<f64> = stations.iter().map(|s| s.ground_force_n).sum();
+            let moment: Vector3<f64> = stations
+                .iter()
+                .map(|s| (s.centre - com).cross(&s.ground_force_n))
                 .sum();
+            let weight = mass * G;
+            let arm = model.chassis.track_length / 2.0;
             println!(
-                "ground reaction at rest {load:.1} N, weight {:.1} N",
-                mass * G
+                "at rest: ground force {force:?} N (weight {weight:.1} N), moment about the \
+                 centre of mass {moment:?} N·m"
             );
             assert!(
-                (load - mass * G).abs() < 0.005 * mass * G,
-                "ground reaction {load} N"
+                (force.z - weight).abs() < 0.005 * weight,
+                "load {}",
+                force.z
             );
+            assert!(
+                force.xy().norm() < 0.005 * weight,
+                "friction at rest {force:?}"
+            );
+            assert!(
+                moment.norm() < 0.005 * weight * arm,
+                "the loads do not balance the moments: {moment:?}"
+            );
+            // Affine in (x, y): least squares through every station, residual ≪ the loads.
+            let rows: Vec<[f64; 3]> = stations
+                .iter()
+                .map(|s| [1.0, s.layout.centre.x, s.layout.centre.y])
+                .collect();
+            let a = nalgebra::DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j]);
+            let b = nalgebra::DVector::from_iterator(
+                stations.len(),
+                stations.iter().map(|s| s.ground_force_n.z),
+            );
+            let fit = a.clone().svd(true, true).solve(&b, 1e-12).unwrap();
+            let residual = (a * fit - &b).amax();
+            println!(
+                "loads {:?} N, affine fit residual {residual:.3} N",
+                b.as_slice()
+            );
+            assert!(residual < 1e-3 * weight / stations.len() as f64);
+        }
+        if k >= 1500 {
+            for s in &stations {
+                let normal = s.ground_force_n.z;
+                let friction = s.ground_force_n - Vector3::z() * normal;
+                if normal <= 0.0 || s.slip_mps.norm() < 1e-6 {
+                    continue;
+                }
+                let angle = (-s.slip_mps).angle(&friction);
+                assert!(
+                    angle < 1e-6,
+                    "friction {friction:?} vs slip {:?}",
+                    s.slip_mps
+                );
+                if s.slip_mps.norm() > law.slip_epsilon_mps {
+                    let mu = config.ground_friction;
+                    assert!((friction.norm() - mu * normal).abs() < 1e-9 * normal);
+                }
+                checked += 1;
+            }
         }
     }
-    println!("largest weld deflection {:.4} mm", worst * 1e3);
-    assert!(worst < 1e-3, "a shoe moved {worst} m off its station");
+    assert!(checked > 1000, "only {checked} sliding stations checked");
 }
 
 /// A low-friction patch (μ = 0.1) on dry ground (μ = 0.7) under the chassis: while it stands on

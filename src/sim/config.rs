@@ -133,7 +133,10 @@ pub struct PlantConfig {
     pub control_period_s: f64,
     /// Physics steps per control period (the physics step is `control_period_s / substeps`).
     pub substeps: u32,
-    /// Rapier's constraint-solver iterations per physics step (Rapier's default is 4).
+    /// Rapier's constraint-solver iterations per physics step (Rapier's default is 4). 1: the
+    /// fewest, and enough since the tracks left Rapier's solver (the track force model does
+    /// not depend on it); the convergence test in BENCHMARKS.md ("Solver iterations") chose
+    /// it on the plant tests' figures.
     pub solver_iterations: u32,
     /// Gravitational acceleration. 9.81 is [`crate::robot::GRAVITY`], the default of
     /// [`crate::robot::ArmDynamics`]; a mission sets it from the scenario's `gravity_mps2`,
@@ -159,14 +162,13 @@ pub struct PlantConfig {
     /// Ground-contact stations under each track, one under each road wheel (see
     /// [`super::tracks`]).
     pub road_wheels_per_track: u32,
-    /// Radius of a contact station's ball (the road wheel's radius; the balls sit inside the
-    /// track's collision box).
+    /// The road wheels' radius: the end stations sit this far inside the track's ends, and the
+    /// ground ray of a station starts this far above it (the wheel's axle).
     pub road_wheel_radius_m: f64,
-    /// Mass of the track shoe at each contact station (the belt's pads there); taken out of
-    /// the track links' mass, so the robot's total mass and inertia stay the URDF's.
-    pub track_shoe_mass_kg: f64,
-    /// Mass of the rest of each belt (its carrier body, see [`super::tracks`]); taken out of
-    /// the track link's mass too. With the shoes, 30 kg per side: a rubber track of this size.
+    /// Inertia of each belt on its own degree of freedom, its drive's speed (kg): the belt's
+    /// mass with its road wheels' and sprocket's inertia reflected to the belt. 30 kg: a
+    /// rubber track of this size. The belt's mass itself is the URDF track link's, in the
+    /// chassis body (see [`super::tracks`]).
     pub track_belt_mass_kg: f64,
     /// Articulated arm, arm welded at its initial pose, or no arm.
     pub arm: ArmMode,
@@ -194,7 +196,7 @@ impl Default for PlantConfig {
         Self {
             control_period_s: 0.001,
             substeps: 1,
-            solver_iterations: 4,
+            solver_iterations: 1,
             gravity_mps2: crate::robot::GRAVITY,
             ground_friction: 0.7,
             obstacle_friction: 0.5,
@@ -202,8 +204,7 @@ impl Default for PlantConfig {
             track_max_force_n: 2500.0,
             road_wheels_per_track: 5,
             road_wheel_radius_m: 0.1,
-            track_shoe_mass_kg: 2.0,
-            track_belt_mass_kg: 20.0,
+            track_belt_mass_kg: 30.0,
             arm: ArmMode::Articulated,
             chassis_fixed: false,
             stand_height_m: 0.0,
@@ -287,7 +288,6 @@ impl PlantConfig {
             ));
         }
         positive("road_wheel_radius_m", self.road_wheel_radius_m)?;
-        positive("track_shoe_mass_kg", self.track_shoe_mass_kg)?;
         positive("track_belt_mass_kg", self.track_belt_mass_kg)?;
         non_negative("payload_kg", self.payload_kg)?;
         non_negative("stand_height_m", self.stand_height_m)?;

@@ -69,8 +69,8 @@ impl modelsim::Plant for Plant {
             .into_iter()
             .filter(|s| s.ground_force_n.norm() > 0.0)
             .map(|s| modelsim::ContactView {
-                // Under the station's ball, where it touches the ground.
-                point: nalgebra::Point3::from(s.centre - nalgebra::Vector3::z() * s.layout.radius),
+                // The station's point on the belt, where the ground's force acts.
+                point: nalgebra::Point3::from(s.centre),
                 force_n: s.ground_force_n,
             })
             .collect();

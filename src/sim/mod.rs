@@ -18,10 +18,11 @@
 //!   of mass because Rapier integrates a free multibody root about its body origin.
 //! * **Arm**: five revolute multibody links (joint_a .. joint_g with the URDF's limits) on
 //!   the chassis; the parallelogram is a loop-closing impulse joint (see [`arm`]).
-//! * **Tracks**: a track shoe under each road wheel, whose ground contacts carry the belt's
-//!   surface velocity (a conveyor); the shoes are welded to a belt carrier that a
-//!   force-limited drive joint holds on the chassis, behind an acceleration-limited speed
-//!   servo (see [`tracks`]).
+//! * **Tracks**: a contact station under each road wheel whose ground force (a stiff
+//!   spring–damper normal load from a ray cast against the ground, regularised Coulomb
+//!   friction against the belt's slip) firetwin computes each step and applies to the chassis;
+//!   each belt's speed is a state driven by a force-limited, acceleration-limited speed servo
+//!   and solved implicitly against the friction (see [`tracks`]). No track bodies or joints.
 //!
 //! # Determinism
 //! Rapier runs single-threaded (the `parallel` feature is off), the world is built in a

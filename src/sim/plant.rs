@@ -10,7 +10,7 @@ use super::config::{ArmMode, PlantConfig};
 use super::convert::{pose_f64, vec_f64};
 use super::error::SimError;
 use super::sensors::{wrap_angle, ChassisState, Noise, Sensors};
-use super::tracks::{self, Drives, TrackStation};
+use super::tracks::{self, DriveParameters, Drives, StationContact, TrackStation};
 use super::world::{self, Placement, World};
 use crate::robot::RobotModel;
 
@@ -85,11 +85,15 @@ pub struct StationState {
     /// [`super::tracks::LEFT`] or [`super::tracks::RIGHT`].
     pub side: usize,
     pub layout: TrackStation,
-    /// The station's centre in the world.
+    /// The station's contact point on the belt in the world, at the start of the last
+    /// physics step (where its force acted).
     pub centre: Vector3<f64>,
     /// The force of the ground on the station during the last physics step (N, world
     /// frame): the normal load along the ground normal plus friction.
     pub ground_force_n: Vector3<f64>,
+    /// The belt's slip over the ground there (m/s, world frame, in the ground's tangent
+    /// plane); the friction opposes it.
+    pub slip_mps: Vector3<f64>,
 }
 
 /// The robot in the physics engine. Owns the Rapier world; the only thing that changes it
@@ -99,6 +103,10 @@ pub struct Plant {
     config: PlantConfig,
     world: World,
     drives: Drives,
+    drive: DriveParameters,
+    /// The stations' contacts and the ground's forces on them in the last physics step.
+    contacts: [Vec<StationContact>; 2],
+    station_forces: [Vec<Vector3<f64>>; 2],
     /// Arm torques currently applied (paper coordinates).
     tau: Vector4<f64>,
     steps: u64,
@@ -166,6 +174,9 @@ impl Plant {
             config: config.clone(),
             world,
             drives: Drives::default(),
+            drive: DriveParameters::new(config),
+            contacts: Default::default(),
+            station_forces: Default::default(),
             tau: Vector4::zeros(),
             steps: 0,
             frozen_q: q,
@@ -214,28 +225,32 @@ impl Plant {
         self.tau = tau;
         let dt = self.config.physics_dt_s();
         let command = [tracks.left_mps, tracks.right_mps];
+        let on_tracks = self.world.stations.iter().any(|s| !s.is_empty());
         for _ in 0..self.config.substeps {
+            self.world.reset_chassis_forces();
             if let Some(handles) = self.world.arm.clone() {
                 arm::apply_torques(&mut self.world, &handles, &self.tau);
             }
-            self.set_belt_velocities();
+            // The track stations (none on the test stand): contacts from the state now, the
+            // belts solved against them, their forces on the chassis for this step.
+            if on_tracks {
+                self.contacts = self.world.track_contacts();
+                self.station_forces = self.drives.advance(
+                    command,
+                    &self.world.contact_law,
+                    &self.drive,
+                    &self.contacts,
+                    dt,
+                );
+                self.world
+                    .add_track_forces(&self.contacts, &self.station_forces);
+            }
             self.world.step();
             if self.world.diverged() {
                 return Err(SimError::Diverged {
                     time_s: self.time(),
                 });
             }
-            if self.world.belts.iter().all(Option::is_none) {
-                continue; // on the test stand: no tracks to drive
-            }
-            let reading = self.world.drive_state();
-            self.drives.advance(
-                command,
-                &reading,
-                self.config.track_max_accel_mps2,
-                tracks::DRIVE_DEFLECTION_AT_FULL_FORCE_M,
-                dt,
-            );
         }
         self.steps += 1;
         self.take_reading();
@@ -247,21 +262,6 @@ impl Plant {
             track_force_n: self.drives.force_n,
             track_force_limited: self.drives.force_limited,
         })
-    }
-
-    /// The chassis x axis in the world.
-    fn chassis_forward(&self) -> Vector3<f64> {
-        self.chassis_pose().rotation * Vector3::x()
-    }
-
-    /// Hands the conveyor speeds to the hooks: each belt's run over the ground moves
-    /// backwards relative to its shoes at the conveyor speed.
-    fn set_belt_velocities(&mut self) {
-        let forward = super::convert::vec_f32(&self.chassis_forward());
-        for side in 0..2 {
-            self.world.hooks.surface_velocity[side] =
-                forward * -(self.drives.conveyor_mps[side] as f32);
-        }
     }
 
     fn take_reading(&mut self) {
@@ -429,20 +429,38 @@ impl Plant {
         })
     }
 
-    /// The track contact stations `[left..., right...]`, rear to front on each side.
+    /// The track contact stations `[left..., right...]`, rear to front on each side, with
+    /// the ground's forces on them in the last physics step (zero before the first).
     pub fn track_stations(&self) -> Vec<StationState> {
-        let forces = self.world.station_forces();
         let mut out = Vec::new();
         for (side, stations) in self.world.stations.iter().enumerate() {
-            for (station, force) in stations.iter().zip(&forces[side]) {
+            for (i, station) in stations.iter().enumerate() {
+                let (centre, force, slip) = match self.contacts[side].get(i) {
+                    Some(c) => (
+                        c.point,
+                        self.station_forces[side][i],
+                        c.slip(self.drives.belt_mps[side]),
+                    ),
+                    None => (
+                        (self.chassis_pose() * nalgebra::Point3::from(station.centre)).coords,
+                        Vector3::zeros(),
+                        Vector3::zeros(),
+                    ),
+                };
                 out.push(StationState {
                     side,
-                    layout: station.layout,
-                    centre: vec_f64(self.world.bodies[station.body].translation()),
-                    ground_force_n: *force,
+                    layout: *station,
+                    centre,
+                    ground_force_n: force,
+                    slip_mps: slip,
                 });
             }
         }
         out
+    }
+
+    /// The stations' contact law (stiffness, damping, friction regularisation).
+    pub fn contact_law(&self) -> tracks::ContactLaw {
+        self.world.contact_law
     }
 }

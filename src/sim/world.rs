@@ -1,5 +1,6 @@
 //! Assembly of the Rapier world from the [`RobotModel`]: ground, obstacles, the chassis body,
-//! the arm links and their joints, the parallelogram's loop-closing joint and the track shoes.
+//! the arm links and their joints, the parallelogram's loop-closing joint; and the track
+//! stations, whose ground forces [`super::tracks`] computes outside Rapier's contact solver.
 //!
 //! Every URDF link is assigned to one Rapier body: the chassis body (the root link and
 //! everything fixed to it) or one arm body (the child of an arm joint and everything fixed
@@ -16,22 +17,21 @@ use rapier3d::prelude::*;
 use super::config::{ArmMode, PlantConfig};
 use super::convert::{mass_properties, pose_f32, vec_f32};
 use super::error::SimError;
-use super::tracks::{self, DriveReading, TrackHooks, TrackStation};
+use super::tracks::{self, ContactLaw, TrackGround, TrackStation};
 use crate::robot::coords;
 use crate::robot::inertia::RigidInertia;
 use crate::robot::model::{pose_of, ARM_JOINTS, TRACK_LINKS};
 use crate::robot::RobotModel;
 
 /// Collision groups. The robot never collides with itself (the joint limits keep the arm
-/// off the deck); the track boxes meet obstacles but not the ground, and the track shoes meet
-/// the ground only (they stand for the belt's run under the road wheels).
+/// off the deck); the track boxes meet obstacles but not the ground (the track stations'
+/// force model carries the robot on the ground, see [`super::tracks`]).
 pub(crate) mod groups {
     use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode};
 
     const GROUND: Group = Group::GROUP_1;
     const CHASSIS: Group = Group::GROUP_2;
     const TRACK: Group = Group::GROUP_3;
-    const SHOE: Group = Group::GROUP_4;
     const ARM: Group = Group::GROUP_5;
     const OBSTACLE: Group = Group::GROUP_6;
 
@@ -40,7 +40,7 @@ pub(crate) mod groups {
     }
 
     pub const fn ground() -> InteractionGroups {
-        groups(GROUND, CHASSIS.union(SHOE).union(ARM))
+        groups(GROUND, CHASSIS.union(ARM))
     }
     pub const fn obstacle() -> InteractionGroups {
         groups(OBSTACLE, CHASSIS.union(TRACK).union(ARM))
@@ -50,9 +50,6 @@ pub(crate) mod groups {
     }
     pub const fn track() -> InteractionGroups {
         groups(TRACK, OBSTACLE)
-    }
-    pub const fn shoe() -> InteractionGroups {
-        groups(SHOE, GROUND)
     }
     pub const fn arm() -> InteractionGroups {
         groups(ARM, GROUND.union(OBSTACLE))
@@ -92,24 +89,6 @@ pub(crate) struct ArmHandles {
     pub loop_joint: ImpulseJointHandle,
 }
 
-/// One track contact station: its shoe body, the shoe's ball collider, and the drive joint
-/// that holds the shoe on the chassis.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct StationHandles {
-    pub body: RigidBodyHandle,
-    pub collider: ColliderHandle,
-    pub layout: TrackStation,
-}
-
-/// One track's belt carrier: the body the track's shoes are welded to, on the drive joint.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct BeltHandles {
-    pub body: RigidBodyHandle,
-    /// The carrier's station (the track link's origin) in the chassis frame.
-    pub station: Vector3<f64>,
-    pub spring: tracks::DriveSpring,
-}
-
 /// The Rapier world and the handles the plant reads and drives.
 pub(crate) struct World {
     pub gravity: Vec3,
@@ -124,7 +103,6 @@ pub(crate) struct World {
     pub multibody_joints: MultibodyJointSet,
     pub soft_bodies: SoftBodySet,
     pub ccd: CCDSolver,
-    pub ground: ColliderHandle,
     pub chassis: RigidBodyHandle,
     /// The chassis body's origin in the URDF chassis frame: its centre of mass (see
     /// [`build`]).
@@ -132,11 +110,11 @@ pub(crate) struct World {
     pub arm: Option<ArmHandles>,
     /// Track contact stations, `[left, right]`, each from the rear to the front; empty on a
     /// test stand.
-    pub stations: [Vec<StationHandles>; 2],
-    /// The belt carriers `[left, right]`; `None` on a test stand.
-    pub belts: [Option<BeltHandles>; 2],
-    /// The track conveyor.
-    pub hooks: TrackHooks,
+    pub stations: [Vec<TrackStation>; 2],
+    /// The stations' contact law.
+    pub contact_law: ContactLaw,
+    /// What the stations stand on.
+    pub track_ground: TrackGround,
     /// Every URDF link: the body carrying it and the link frame in that body's frame.
     pub link_frames: Vec<(String, RigidBodyHandle, Isometry3<f64>)>,
 }
@@ -166,17 +144,6 @@ fn link_inertia(link: &urdf_rs::Link) -> RigidInertia {
         ),
     }
     .transformed(&pose_of(&link.inertial.origin))
-}
-
-/// `total` with `part` (expressed in the same frame) taken out.
-fn subtract(total: &RigidInertia, part: &RigidInertia) -> RigidInertia {
-    let mass = total.mass - part.mass;
-    let com = (total.com * total.mass - part.com * part.mass) / mass;
-    RigidInertia {
-        mass,
-        com,
-        inertia: total.inertia_about(&com) - part.inertia_about(&com),
-    }
 }
 
 /// The link that owns each URDF link, and the link's pose in the owner's frame. Walks up
@@ -335,34 +302,25 @@ pub(crate) fn build(
     } else {
         tracks::layout(model, config)
     };
-    let robot_mass: f64 = model
-        .urdf
-        .links
-        .iter()
-        .map(|l| l.inertial.mass.value)
-        .sum::<f64>()
-        + config.payload_kg;
-    // The shoes' mass comes out of the chassis (the track links), so the robot's total mass
-    // and inertia stay the URDF's.
-    for station in layout.iter().flatten() {
-        chassis_inertia = subtract(&chassis_inertia, &station.inertia_in_chassis());
-    }
-    let carriers = tracks::belt_carriers(model, config, &layout);
-    for carrier in carriers.iter().flatten() {
-        chassis_inertia = subtract(&chassis_inertia, &carrier.inertia_in_chassis());
-    }
-    if !(chassis_inertia.mass > 0.0) || chassis_inertia.inertia.symmetric_eigenvalues().min() <= 0.0
-    {
-        return Err(SimError::Config {
-            field: "track_shoe_mass_kg",
-            problem: format!(
-                "the track shoes ({} × {} kg) leave the chassis body without a positive mass \
-                 or inertia",
-                layout.iter().flatten().count(),
-                config.track_shoe_mass_kg
-            ),
-        });
-    }
+    // The whole robot at its initial pose (chassis frame): the stations' contact law is sized
+    // for its mass and weight, the friction's regularisation for the chassis body's inertia.
+    let robot = (0..5).fold(chassis_inertia, |acc, i| match config.arm {
+        ArmMode::Articulated => acc.combined(&arm_inertia[i].transformed(&rest[arm_link(i)])),
+        _ => acc,
+    });
+    let stations_count = layout.iter().flatten().count();
+    let all_stations: Vec<TrackStation> = layout.iter().flatten().copied().collect();
+    let rate = tracks::friction_rate(
+        &chassis_inertia,
+        &robot,
+        &all_stations,
+        if config.gravity_mps2 > 0.0 {
+            config.gravity_mps2
+        } else {
+            crate::robot::GRAVITY
+        },
+    );
+    let contact_law = ContactLaw::new(config, robot.mass, stations_count, rate);
     let com = chassis_inertia.com;
     let chassis_inertia = RigidInertia {
         com: Vector3::zeros(),
@@ -550,79 +508,6 @@ pub(crate) fn build(
         None
     };
 
-    // Tracks: a belt carrier on its drive joint, and the shoes welded to it, their balls
-    // driven by the conveyor hooks.
-    let mut stations: [Vec<StationHandles>; 2] = [Vec::new(), Vec::new()];
-    let mut belts: [Option<BeltHandles>; 2] = [None, None];
-    for (side, side_layout) in layout.iter().enumerate() {
-        let Some(carrier) = carriers[side] else {
-            continue;
-        };
-        let c = carrier.centre;
-        let carrier_in_chassis = Isometry3::translation(c.x, c.y, c.z);
-        let carrier_body = bodies.insert(
-            RigidBodyBuilder::dynamic()
-                .pose(pose_f32(&(chassis_world * carrier_in_chassis)))
-                .additional_mass_properties(mass_properties(&carrier.own_inertia()))
-                .can_sleep(false),
-        );
-        let track_mass = carrier.mass + side_layout.iter().map(|s| s.mass).sum::<f64>();
-        let spring =
-            tracks::DriveSpring::new(config.track_max_force_n, track_mass, robot_mass / 2.0);
-        impulse_joints.insert(
-            chassis,
-            carrier_body,
-            tracks::drive_joint(pose_f32(&(chassis_to_body * carrier_in_chassis)), &spring),
-            true,
-        );
-        belts[side] = Some(BeltHandles {
-            body: carrier_body,
-            station: c,
-            spring,
-        });
-        for station in side_layout {
-            let s = station.centre;
-            let in_chassis = Isometry3::translation(s.x, s.y, s.z);
-            let body = bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .pose(pose_f32(&(chassis_world * in_chassis)))
-                    .additional_mass_properties(mass_properties(&station.own_inertia()))
-                    .can_sleep(false),
-            );
-            let collider = colliders.insert_with_parent(
-                ColliderBuilder::ball(station.radius as f32)
-                    .density(0.0)
-                    .friction(ROBOT_FRICTION)
-                    .friction_combine_rule(CoefficientCombineRule::Min)
-                    .restitution(0.0)
-                    .collision_groups(groups::shoe())
-                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS),
-                body,
-                &mut bodies,
-            );
-            let weld = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                .local_frame1(pose_f32(&Isometry3::translation(
-                    s.x - c.x,
-                    s.y - c.y,
-                    s.z - c.z,
-                )))
-                .local_frame2(Pose::IDENTITY)
-                .contacts_enabled(false)
-                .build();
-            impulse_joints.insert(carrier_body, body, weld, true);
-            stations[side].push(StationHandles {
-                body,
-                collider,
-                layout: *station,
-            });
-        }
-    }
-    let hook_stations: Vec<(ColliderHandle, usize)> = stations
-        .iter()
-        .enumerate()
-        .flat_map(|(side, list)| list.iter().map(move |s| (s.collider, side)))
-        .collect();
-
     let mut world = World {
         gravity: Vec3::new(0.0, 0.0, -config.gravity_mps2 as f32),
         params: integration_parameters(config),
@@ -636,15 +521,13 @@ pub(crate) fn build(
         multibody_joints,
         soft_bodies: SoftBodySet::new(),
         ccd: CCDSolver::new(),
-        ground,
         chassis,
         chassis_com: com,
         arm,
-        stations,
-        belts,
-        hooks: TrackHooks {
-            stations: hook_stations,
-            surface_velocity: [Vec3::ZERO; 2],
+        stations: layout,
+        contact_law,
+        track_ground: TrackGround {
+            colliders: vec![(ground, config.ground_friction)],
             patches: config.friction_patches.clone(),
         },
         link_frames,
@@ -657,16 +540,15 @@ fn integration_parameters(config: &PlantConfig) -> IntegrationParameters {
     IntegrationParameters {
         dt: config.physics_dt_s() as f32,
         num_solver_iterations: config.solver_iterations as usize,
-        // Recycling skips contact updates while bodies move little. Pairs with hooks (the
-        // track shoes) are never recycled anyway; keep the others (the arm against the
-        // ground or an obstacle) exact too.
+        // Recycling skips contact updates while bodies move little; keep the contacts (the
+        // arm or the track boxes against the ground or an obstacle) exact.
         contact_recycling: false,
         // Nothing here moves fast enough to tunnel.
         max_ccd_substeps: 0,
         // One Coulomb cone per contact point (multibody contacts always use it).
         friction_model: FrictionModel::Coulomb,
-        // The track shoes hang on joints carrying the whole traction: start each step from
-        // the last step's joint impulses.
+        // The parallelogram's rods carry the arm's load: start each step from the last
+        // step's joint impulses.
         warmstart_joints: true,
         ..IntegrationParameters::default()
     }
@@ -723,7 +605,7 @@ impl World {
             &mut self.multibody_joints,
             &mut self.soft_bodies,
             &mut self.ccd,
-            &self.hooks,
+            &(),
             &(),
         );
     }
@@ -733,76 +615,43 @@ impl World {
         !self.pipeline.quarantine().is_empty()
     }
 
-    /// The force the ground exerted on each track station during the last physics step
-    /// (N, world frame: normal and friction), `[left, right]` in station order.
-    pub fn station_forces(&self) -> [Vec<Vector3<f64>>; 2] {
-        let dt = self.params.dt;
-        self.stations.clone().map(|side| {
-            side.iter()
-                .map(|station| {
-                    let Some(pair) = self
-                        .narrow_phase
-                        .contact_pair(station.collider, self.ground)
-                    else {
-                        return Vector3::zeros();
-                    };
-                    // Impulses act on the pair's first collider along −normal and the
-                    // solver's tangents; the second gets the opposite.
-                    let sign = if pair.collider1 == station.collider {
-                        1.0
-                    } else {
-                        -1.0
-                    };
-                    let mut impulse = Vec3::ZERO;
-                    for manifold in pair.solver_manifolds() {
-                        let n = manifold.data.normal;
-                        let [t1, t2] = tracks::tangent_basis(n);
-                        for point in &manifold.points {
-                            let d = &point.data;
-                            impulse += -n * d.impulse
-                                + t1 * d.tangent_impulse[0]
-                                + t2 * d.tangent_impulse[1];
-                        }
-                    }
-                    super::convert::vec_f64(impulse * sign) / dt as f64
-                })
-                .collect()
-        })
+    /// What each track station touches now (from the chassis's pose and velocity).
+    pub fn track_contacts(&self) -> [Vec<tracks::StationContact>; 2] {
+        let rb = &self.bodies[self.chassis];
+        let linvel = super::convert::vec_f64(rb.linvel());
+        let angvel = super::convert::vec_f64(rb.angvel());
+        let com = super::convert::vec_f64(rb.center_of_mass());
+        let velocity_at = |p: &Vector3<f64>| linvel + angvel.cross(&(p - com));
+        tracks::contacts(
+            &self.contact_law,
+            &self.track_ground,
+            &self.colliders,
+            &self.stations,
+            &tracks::ChassisKinematics {
+                pose: self.chassis_pose(),
+                velocity_at: &velocity_at,
+            },
+        )
     }
 
-    /// For each track, from the last physics step: the velocity of its belt carrier along the
-    /// chassis x axis relative to the chassis (m/s), the carrier's deflection from its station
-    /// (m), the force of its drive joint (N, positive pushing the chassis forward) and whether
-    /// the joint was at the force limit.
-    ///
-    /// The force is the drive joint's spring–damper law at the carrier's deflection and rate,
-    /// clamped to the force limit; the joint is at its limit when the law asks for more.
-    /// (Rapier keeps only the last solver substep's motor impulse, which under-reads the
-    /// step's force by a few per cent.)
-    pub fn drive_state(&self) -> [DriveReading; 2] {
-        let chassis = &self.bodies[self.chassis];
-        let pose = self.chassis_pose();
-        let forward = pose.rotation * Vector3::x();
-        self.belts.map(|belt| {
-            let Some(belt) = belt else {
-                return DriveReading::default();
-            };
-            let carrier = &self.bodies[belt.body];
-            let at = carrier.translation();
-            let slide = super::convert::vec_f64(carrier.linvel() - chassis.velocity_at_point(at))
-                .dot(&forward);
-            let station = pose * nalgebra::Point3::from(belt.station);
-            let deflection = (super::convert::vec_f64(at) - station.coords).dot(&forward);
-            let asked =
-                belt.spring.stiffness_n_per_m * deflection + belt.spring.damping_ns_per_m * slide;
-            let limit = belt.spring.max_force_n;
-            DriveReading {
-                slide_mps: slide,
-                deflection_m: deflection,
-                force_n: asked.clamp(-limit, limit),
-                limited: asked.abs() >= limit,
-            }
-        })
+    /// Adds the ground's forces on the stations to the chassis body's external forces (for
+    /// the next step; the caller resets them every step).
+    pub fn add_track_forces(
+        &mut self,
+        contacts: &[Vec<tracks::StationContact>; 2],
+        forces: &[Vec<Vector3<f64>>; 2],
+    ) {
+        let rb = &mut self.bodies[self.chassis];
+        for (c, f) in contacts.iter().flatten().zip(forces.iter().flatten()) {
+            rb.add_force_at_point(vec_f32(f), vec_f32(&c.point), false);
+        }
+    }
+
+    /// Clears the chassis body's external forces and torques.
+    pub fn reset_chassis_forces(&mut self) {
+        let rb = &mut self.bodies[self.chassis];
+        rb.reset_forces(false);
+        rb.reset_torques(false);
     }
 
     /// The URDF chassis frame in the world.
