@@ -413,7 +413,7 @@ pub struct TwistLoopGains {
 
 impl Default for TwistLoopGains {
     /// Design: the Rapier chassis answers a track-speed step with a lag of τ ≈ 0.05 s (its
-    /// yaw rate, and its speed in a turn, settle on the Coulomb balance of the shoes' slip).
+    /// yaw rate, and its speed in a turn, settle on the Coulomb balance of the track stations' slip).
     /// kp = 2 cuts that lag to τ/(1 + kp) ≈ 17 ms, 3× faster than the SMC's reaching rate
     /// Q = 20 1/s, so Eq. 9's ż = u + ż_R holds at the SMC's time scale. ti = 0.1 s (2τ) puts
     /// the integral's zero below the loop's corner. i_max: the skid factor varies by ±8 %
