@@ -581,8 +581,12 @@ mod tests {
             Vector3::new(0.0, 2.0, 0.0),
         ] {
             let f = law.friction(0.5, 1000.0, &s);
-            let angle = (-s).angle(&f);
-            assert!(angle < 1e-9, "friction {f:?} vs slip {s:?}: {angle} rad");
+            // The angle from its sine (acos of the cosine resolves only ≈ 1e-8 rad).
+            let angle = (-s).cross(&f).norm() / (s.norm() * f.norm());
+            assert!(
+                angle < 1e-12 && (-s).dot(&f) > 0.0,
+                "friction {f:?} vs slip {s:?}: {angle} rad"
+            );
             assert!(f.norm() <= 500.0 + 1e-9);
             if s.norm() >= law.slip_epsilon_mps {
                 assert!((f.norm() - 500.0).abs() < 1e-9);
