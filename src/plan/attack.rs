@@ -14,6 +14,8 @@ use crate::fire::{FireClass, TestFire};
 use crate::robot::{IkError, RobotModel};
 
 /// Stage I's plan for one fire.
+// One per mission, never stored in bulk: the lap's size is not worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AttackPlan {
     /// Class A: one lap around the crib, a pass on each side (K1…K5, four edges).

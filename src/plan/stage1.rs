@@ -173,6 +173,38 @@ const MAX_OFFSET_S: f64 = 3.0;
 /// Bisection steps for the fastest plan that keeps the limits (2⁻¹² of the range).
 const TIME_SCALE_BISECTIONS: usize = 12;
 
+/// The fastest plan `at` gives at a time scale in [[`MIN_TIME_SCALE`], 1], and, when it is
+/// slowed, the limit the fastest failing scale broke. At the scenario's speeds (scale 1) a
+/// plan that asks a joint for more than its rating is slowed down whole by one factor (time
+/// scaling: q̇ scales with it, q̈ with its square) until it fits; the fastest such factor is
+/// found by bisection. Class A laps and class B sweeps share it.
+pub(crate) fn time_scaled<P>(
+    at: impl Fn(f64) -> Result<P, PlanError>,
+) -> Result<(P, Option<String>), PlanError> {
+    let mut limit = match at(1.0) {
+        Ok(plan) => return Ok((plan, None)),
+        Err(e) if e.is_rate_limit() => e.to_string(),
+        Err(e) => return Err(e),
+    };
+    let mut slow = at(MIN_TIME_SCALE).map_err(|e| match e {
+        e if e.is_rate_limit() => PlanError::NoSlowerPlan {
+            scale: MIN_TIME_SCALE,
+            source: Box::new(e),
+        },
+        e => e,
+    })?;
+    let (mut lo, mut hi) = (MIN_TIME_SCALE, 1.0);
+    for _ in 0..TIME_SCALE_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        match at(mid) {
+            Ok(plan) => (slow, lo) = (plan, mid),
+            Err(e) if e.is_rate_limit() => (limit, hi) = (e.to_string(), mid),
+            Err(e) => return Err(e),
+        }
+    }
+    Ok((slow, Some(limit)))
+}
+
 /// Sampling step of the pre-run check of the arm reference.
 pub const CHECK_STEP_S: f64 = 0.005;
 
@@ -434,32 +466,9 @@ impl Stage1Plan {
             .try_into()
             .expect("four sides");
         let at = |scale: f64| Self::timed(model, config, &path, &pass_paths, scale);
-        // The limit the fastest failing plan breaks: at first the scenario's own speeds'.
-        let mut limit = match at(1.0) {
-            Err(e) if e.is_rate_limit() => e.to_string(),
-            done => return done,
-        };
-        // The plan at the scenario's speeds asks a joint for more than its rating: the whole
-        // of Stage I slowed down by the same factor (time scaling: q̇ scales with it, q̈ with
-        // its square) until it fits. The fastest such plan is found by bisection.
-        let mut slow = at(MIN_TIME_SCALE).map_err(|e| match e {
-            e if e.is_rate_limit() => PlanError::NoSlowerPlan {
-                scale: MIN_TIME_SCALE,
-                source: Box::new(e),
-            },
-            e => e,
-        })?;
-        let (mut lo, mut hi) = (MIN_TIME_SCALE, 1.0);
-        for _ in 0..TIME_SCALE_BISECTIONS {
-            let mid = 0.5 * (lo + hi);
-            match at(mid) {
-                Ok(plan) => (slow, lo) = (plan, mid),
-                Err(e) if e.is_rate_limit() => (limit, hi) = (e.to_string(), mid),
-                Err(e) => return Err(e),
-            }
-        }
-        slow.slowed_by = Some(limit);
-        Ok(slow)
+        let (mut plan, slowed_by) = time_scaled(at)?;
+        plan.slowed_by = slowed_by;
+        Ok(plan)
     }
 
     /// The plan with every speed of the scenario scaled by `scale` ≤ 1 (the chassis' and the

@@ -42,7 +42,7 @@
 //! next band. The valve stays open from the first sweep to the last. The whole plan is checked
 //! every [`CHECK_STEP_S`] against the joint limits, rated speeds and efforts, the nozzle speed
 //! and the rim clearance; a plan that breaks a rate or effort limit is slowed as a whole (the
-//! same time scaling as class A's, down to [`MIN_TIME_SCALE`]).
+//! same time scaling as class A's, down to [`MIN_TIME_SCALE`](super::stage1::MIN_TIME_SCALE)).
 //!
 //! A large tray is attacked from the same single station: a lap around 233B (3.05 m, a path
 //! about 17 m long) takes longer than a 15 s discharge, and a second station would leave the
@@ -72,7 +72,7 @@ use super::joint_ref::JointReference;
 use super::path::ChassisPath;
 use super::profile::SpeedProfile;
 use super::stage1::{
-    ArmPhase, ArmSample, Landmark, PlanCheck, Quintic, Stage1Config, CHECK_STEP_S, MIN_TIME_SCALE,
+    ArmPhase, ArmSample, Landmark, PlanCheck, Quintic, Stage1Config, CHECK_STEP_S,
 };
 use crate::fire::{HitTarget, TestFire};
 use crate::robot::kinematics::Q_NAMES;
@@ -110,8 +110,6 @@ const REACH_STEP_M: f64 = 0.005;
 /// sweep further than the arm reaches: step and most above the design height (m).
 const RAISE_STEP_M: f64 = 0.05;
 pub const RAISE_MAX_M: f64 = 1.5;
-/// Bisection steps of the time scaling, as for class A.
-const TIME_SCALE_BISECTIONS: usize = 12;
 /// Samples of a move between two sweeps for its nozzle speed.
 const TURN_SAMPLES: usize = 64;
 /// Sampling step of the coverage check (s).
@@ -535,31 +533,8 @@ impl TrayPlan {
             plan.check = plan.verify(model, rim)?;
             Ok(plan)
         };
-        let mut plan = match at(1.0) {
-            Ok(plan) => plan,
-            Err(e) if e.is_rate_limit() => {
-                let mut limit = e.to_string();
-                let mut slow = at(MIN_TIME_SCALE).map_err(|e| match e {
-                    e if e.is_rate_limit() => PlanError::NoSlowerPlan {
-                        scale: MIN_TIME_SCALE,
-                        source: Box::new(e),
-                    },
-                    e => e,
-                })?;
-                let (mut lo, mut hi) = (MIN_TIME_SCALE, 1.0);
-                for _ in 0..TIME_SCALE_BISECTIONS {
-                    let mid = 0.5 * (lo + hi);
-                    match at(mid) {
-                        Ok(plan) => (slow, lo) = (plan, mid),
-                        Err(e) if e.is_rate_limit() => (limit, hi) = (e.to_string(), mid),
-                        Err(e) => return Err(e),
-                    }
-                }
-                slow.slowed_by = Some(limit);
-                slow
-            }
-            Err(e) => return Err(e),
-        };
+        let (mut plan, slowed_by) = super::stage1::time_scaled(at)?;
+        plan.slowed_by = slowed_by;
         plan.coverage = plan.coverage_of(model, fire, cone);
         Ok(plan)
     }
@@ -772,6 +747,10 @@ fn chord_half_angle(rho: f64, d: f64, r: f64) -> f64 {
         .acos()
 }
 
+/// A nozzle height (m), the arm's radial reach there (m, none if it cannot reach), and the
+/// cone's footprint on the liquid from there.
+type HeightChoice = (f64, Option<(f64, f64)>, ConeFootprint);
+
 /// The sweeps' bands from the near rim outwards, each with the lowest nozzle (from the design
 /// height up) that puts its footprint's near edge where the band must start with P inside the
 /// arm's reach.
@@ -780,7 +759,7 @@ fn design_sweeps(model: &RobotModel, s: &SweepInputs) -> Result<Vec<SweepShape>,
     let mut e = s.d - s.r_in;
     let mut out: Vec<SweepShape> = Vec::new();
     // Reach and footprint at each height, computed once.
-    let at_height: Vec<(f64, Option<(f64, f64)>, ConeFootprint)> = s
+    let at_height: Vec<HeightChoice> = s
         .heights
         .iter()
         .map(|&z| {
