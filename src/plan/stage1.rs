@@ -321,6 +321,62 @@ pub struct PlanCheck {
     pub peak_tau_ff: [f64; 4],
 }
 
+impl PlanCheck {
+    /// One sample's joint rates against the URDF's ratings, keeping the peaks; `at` and
+    /// `nozzle` (the nozzle's world point) are asked for only to name a failure.
+    pub(crate) fn joint_rates(
+        &mut self,
+        model: &RobotModel,
+        j: &JointReference,
+        at: impl Fn() -> String,
+        nozzle: impl Fn() -> Vector3<f64>,
+    ) -> Result<(), PlanError> {
+        for i in 0..4 {
+            let limit = model.limits.qd_max[i];
+            if j.qd[i].abs() > limit {
+                let p = nozzle();
+                return Err(PlanError::JointSpeed {
+                    at: at(),
+                    joint: Q_NAMES[i],
+                    value: j.qd[i],
+                    limit,
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                });
+            }
+            self.peak_qd[i] = self.peak_qd[i].max(j.qd[i].abs());
+        }
+        Ok(())
+    }
+
+    /// One sample's torque of perfect tracking (M q̈ + C q̇ + G) against the URDF's effort
+    /// limits, keeping the peaks.
+    pub(crate) fn joint_torques(
+        &mut self,
+        model: &RobotModel,
+        dynamics: &ArmDynamics,
+        j: &JointReference,
+        at: impl Fn() -> String,
+    ) -> Result<(), PlanError> {
+        let d = dynamics.evaluate(&j.q, &j.qd);
+        let tau = d.m * j.qdd + d.c * j.qd + d.g;
+        for i in 0..4 {
+            let limit = model.limits.tau_max[i];
+            if tau[i].abs() > limit {
+                return Err(PlanError::JointTorque {
+                    at: at(),
+                    joint: Q_NAMES[i],
+                    value: tau[i],
+                    limit,
+                });
+            }
+            self.peak_tau_ff[i] = self.peak_tau_ff[i].max(tau[i].abs());
+        }
+        Ok(())
+    }
+}
+
 /// Stage I: trajectory II with trajectory I on each side. Immutable; query it by time.
 #[derive(Debug, Clone)]
 pub struct Stage1Plan {
@@ -1146,37 +1202,12 @@ impl Stage1Plan {
                 .map_err(|e| sample_err(Some(&sample), e))?;
             let at = || format!("{} at t = {t:.3} s", sample.phase);
             let j = &sample.joint;
-            for i in 0..4 {
-                let limit = model.limits.qd_max[i];
-                if j.qd[i].abs() > limit {
-                    let motion = ChassisMotion::from(&self.chassis.reference(t));
-                    let p = motion.to_world(&base, &model.fk(&j.q));
-                    return Err(PlanError::JointSpeed {
-                        at: at(),
-                        joint: Q_NAMES[i],
-                        value: j.qd[i],
-                        limit,
-                        x: p.x,
-                        y: p.y,
-                        z: p.z,
-                    });
-                }
-                check.peak_qd[i] = check.peak_qd[i].max(j.qd[i].abs());
-            }
-            let d = dynamics.evaluate(&j.q, &j.qd);
-            let tau = d.m * j.qdd + d.c * j.qd + d.g;
-            for i in 0..4 {
-                let limit = model.limits.tau_max[i];
-                if tau[i].abs() > limit {
-                    return Err(PlanError::JointTorque {
-                        at: at(),
-                        joint: Q_NAMES[i],
-                        value: tau[i],
-                        limit,
-                    });
-                }
-                check.peak_tau_ff[i] = check.peak_tau_ff[i].max(tau[i].abs());
-            }
+            let nozzle = || {
+                let motion = ChassisMotion::from(&self.chassis.reference(t));
+                motion.to_world(&base, &model.fk(&j.q))
+            };
+            check.joint_rates(model, j, at, nozzle)?;
+            check.joint_torques(model, &dynamics, j, at)?;
         }
         Ok(check)
     }

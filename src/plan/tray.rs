@@ -75,7 +75,6 @@ use super::stage1::{
     ArmPhase, ArmSample, Landmark, PlanCheck, Quintic, Stage1Config, CHECK_STEP_S,
 };
 use crate::fire::{HitTarget, TestFire};
-use crate::robot::kinematics::Q_NAMES;
 use crate::robot::{ArmDynamics, IkError, RobotModel};
 
 /// Height of the nozzle point P above the tray's rim during the sweeps (m). Design choice:
@@ -642,21 +641,7 @@ impl TrayPlan {
                     ),
                 });
             }
-            for i in 0..4 {
-                let limit = model.limits.qd_max[i];
-                if j.qd[i].abs() > limit {
-                    return Err(PlanError::JointSpeed {
-                        at: at(),
-                        joint: Q_NAMES[i],
-                        value: j.qd[i],
-                        limit,
-                        x: p.x,
-                        y: p.y,
-                        z: p.z,
-                    });
-                }
-                check.peak_qd[i] = check.peak_qd[i].max(j.qd[i].abs());
-            }
+            check.joint_rates(model, &j, at, || p.coords)?;
             let speed = (model.geometry.jacobian(&j.q) * j.qd).norm();
             if speed > v_max * (1.0 + 1e-6) + 1e-9 {
                 return Err(PlanError::NozzleSpeed {
@@ -665,20 +650,7 @@ impl TrayPlan {
                     limit: v_max,
                 });
             }
-            let dyn_terms = dynamics.evaluate(&j.q, &j.qd);
-            let tau = dyn_terms.m * j.qdd + dyn_terms.c * j.qd + dyn_terms.g;
-            for i in 0..4 {
-                let limit = model.limits.tau_max[i];
-                if tau[i].abs() > limit {
-                    return Err(PlanError::JointTorque {
-                        at: at(),
-                        joint: Q_NAMES[i],
-                        value: tau[i],
-                        limit,
-                    });
-                }
-                check.peak_tau_ff[i] = check.peak_tau_ff[i].max(tau[i].abs());
-            }
+            check.joint_torques(model, &dynamics, &j, at)?;
         }
         Ok(check)
     }
