@@ -23,6 +23,6 @@ pub use metrics::{ControlMetrics, PaperFigures, SettleBand, PAPER_20A};
 pub use noise::SensorNoise;
 pub use plant::{Actuation, BodyView, ContactView, Plant, Sensed};
 pub use run::{
-    dynamics, offset_start, run, Controllers, LoopConfig, RunLog, Sample, ANTICIPATION_HORIZON_S,
-    ANTICIPATION_STEP_S,
+    dynamics, offset_start, run, Controllers, Lookahead, LoopConfig, RunLog, Sample,
+    ANTICIPATION_HORIZON_S, ANTICIPATION_STEP_S,
 };

@@ -152,8 +152,74 @@ pub fn offset_start(r: &crate::plan::ChassisReference, e: [f64; 3]) -> ChassisSt
 /// How far ahead the body's anticipation of the sideslip looks (s): several of its time
 /// constant c = −∂β/∂w (≈ 0.2 s in trajectory II's corners; the neglected tail is e^(−3)).
 pub const ANTICIPATION_HORIZON_S: f64 = 0.6;
-/// The anticipation's integration step (s).
+/// The anticipation's integration step (s). It smooths as well as integrates: finer steps
+/// made the 20A physics run's max e3 worse (5 ms 1.09°, 2.5 ms 1.32°, 1 ms 1.50°, against
+/// 1.007° at 10 ms, each computed on a 10 ms grid), so the shipped figures rest on this choice.
 pub const ANTICIPATION_STEP_S: f64 = 0.01;
+/// The spacing of the times the anticipation is computed at, fine enough to give the 20A
+/// physics run's figures of an anticipation computed every control period (max e3 0.9954°
+/// against 0.9953°; a 5 ms grid gave 1.0008°, 10 ms 1.0066°: the implicit Euler nodes then sit
+/// at one phase of the integration step instead of sweeping through all of them).
+pub const ANTICIPATION_GRID_S: f64 = 0.002;
+
+/// The chassis reference ahead of now, for the sideslip's anticipation: `reference(τ)` at
+/// times τ ≥ now, and which stretch of the run it belongs to (a new `segment` number when the
+/// reference function changes, e.g. at each mission segment).
+#[derive(Clone, Copy)]
+pub struct Lookahead<'a> {
+    pub segment: u64,
+    pub reference: &'a dyn Fn(f64) -> ChassisReference,
+}
+
+/// The anticipated sideslip ([`SideslipFeedForward::anticipating`]) computed every
+/// [`ANTICIPATION_GRID_S`] from the start of a segment and interpolated linearly in between:
+/// each computation integrates 60 steps along the reference, so doing it at every 1 ms
+/// control period cost ≈ 20 % of a physics mission.
+#[derive(Debug, Clone, Default)]
+struct Anticipation {
+    segment: Option<u64>,
+    /// The segment's first control time: the grid's origin.
+    origin: f64,
+    /// The grid index of `lo`; `lo` and `hi` bracket the last time asked for.
+    index: u64,
+    lo: SideslipFeedForward,
+    hi: SideslipFeedForward,
+}
+
+impl Anticipation {
+    fn at(&mut self, slip: &SlipModel, t: f64, ahead: &Lookahead) -> SideslipFeedForward {
+        let compute = |tau: f64| {
+            SideslipFeedForward::anticipating(
+                slip,
+                tau,
+                ANTICIPATION_HORIZON_S,
+                ANTICIPATION_STEP_S,
+                ahead.reference,
+            )
+        };
+        let grid = |origin: f64, i: u64| origin + i as f64 * ANTICIPATION_GRID_S;
+        if self.segment != Some(ahead.segment) || t < grid(self.origin, self.index) {
+            *self = Self {
+                segment: Some(ahead.segment),
+                origin: t,
+                index: 0,
+                lo: compute(t),
+                hi: compute(grid(t, 1)),
+            };
+        }
+        while t > grid(self.origin, self.index + 1) {
+            self.index += 1;
+            self.lo = self.hi;
+            self.hi = compute(grid(self.origin, self.index + 1));
+        }
+        let t0 = grid(self.origin, self.index);
+        let u = ((t - t0) / ANTICIPATION_GRID_S).clamp(0.0, 1.0);
+        SideslipFeedForward {
+            angle: self.lo.angle + u * (self.hi.angle - self.lo.angle),
+            rate: self.lo.rate + u * (self.hi.rate - self.lo.rate),
+        }
+    }
+}
 
 /// Both sliding-mode controllers and the track-speed integrator: one control period from a
 /// measurement and the references to a command applied to the plant. The mission's loop and
@@ -168,6 +234,7 @@ pub struct Controllers {
     base: Vector3<f64>,
     dt: f64,
     model: RobotModel,
+    anticipation: Anticipation,
 }
 
 impl Controllers {
@@ -184,6 +251,7 @@ impl Controllers {
             base: Vector3::from(model.chassis.arm_base),
             dt: config.control_period_s,
             model: model.clone(),
+            anticipation: Anticipation::default(),
         })
     }
 
@@ -192,15 +260,16 @@ impl Controllers {
     /// set; it defaults to the carry pose).
     ///
     /// `ahead`, the chassis reference at later times (`t` is the time it is asked at), lets
-    /// the sideslip be anticipated ([`SideslipFeedForward::anticipating`]); without it the
-    /// sideslip is fed forward at the reference's own yaw rate.
+    /// the sideslip be anticipated ([`SideslipFeedForward::anticipating`], on the grid of
+    /// [`Anticipation`]); without it the sideslip is fed forward at the reference's own yaw
+    /// rate.
     pub fn step<P: Plant>(
         &mut self,
         t: f64,
         sensed: &Sensed,
         cref: &ChassisReference,
         aref: &ArmSample,
-        ahead: Option<&dyn Fn(f64) -> ChassisReference>,
+        ahead: Option<Lookahead>,
         plant: &mut P,
     ) -> Result<Sample, LoopError> {
         let c = sensed.chassis;
@@ -213,13 +282,7 @@ impl Controllers {
         // turns the body so that the course follows, the sideslip's rate fed forward. What
         // the model gets wrong shows in e2 and the SMC corrects it.
         let ff = match ahead {
-            Some(reference) => SideslipFeedForward::anticipating(
-                &self.slip,
-                t,
-                ANTICIPATION_HORIZON_S,
-                ANTICIPATION_STEP_S,
-                reference,
-            ),
+            Some(ahead) => self.anticipation.at(&self.slip, t, &ahead),
             None => SideslipFeedForward::along(&self.slip, cref),
         };
         let course = ff.course_of(&c);
@@ -304,8 +367,12 @@ pub fn run<P: Plant>(
         let aref = plan
             .arm_reference_compensated(model, t, &actual)
             .map_err(|source| LoopError::Reference { t, source })?;
-        let ahead = |tau: f64| plan.chassis_reference(tau);
-        let mut sample = controllers.step(t, &sensed, &cref, &aref, Some(&ahead), plant)?;
+        let reference = |tau: f64| plan.chassis_reference(tau);
+        let ahead = Lookahead {
+            segment: 0,
+            reference: &reference,
+        };
+        let mut sample = controllers.step(t, &sensed, &cref, &aref, Some(ahead), plant)?;
         sample.phase = aref.phase;
         samples.push(sample);
     }
@@ -321,4 +388,108 @@ pub fn dynamics(model: &RobotModel, config: &LoopConfig) -> ArmDynamics {
     let mut dynamics = ArmDynamics::new(model, config.payload_kg);
     dynamics.gravity = config.gravity_mps2;
     dynamics
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped chassis' slip model.
+    fn slip() -> SlipModel {
+        #[derive(Deserialize)]
+        struct File {
+            model: SlipModel,
+        }
+        let text = include_str!("../../urdf/fire_manipulator.slip.toml");
+        toml::from_str::<File>(text)
+            .expect("the shipped slip model")
+            .model
+    }
+
+    /// A corner entry at 0.88 m/s: the yaw rate eases from 0 to ±0.88 rad/s over 0.3 s.
+    fn corner(sign: f64) -> impl Fn(f64) -> ChassisReference {
+        move |t: f64| {
+            let u = ((t - 0.5) / 0.3).clamp(0.0, 1.0);
+            let du = if (0.0..1.0).contains(&u) {
+                1.0 / 0.3
+            } else {
+                0.0
+            };
+            ChassisReference {
+                t,
+                v: 0.88,
+                w: sign * 0.88 * u * u * (3.0 - 2.0 * u),
+                w_dot: sign * 0.88 * 6.0 * u * (1.0 - u) * du,
+                ..ChassisReference::default()
+            }
+        }
+    }
+
+    /// The grid's interpolation stays within 0.002° of computing the anticipation at every
+    /// control period, through a corner entry where β swings by several degrees.
+    #[test]
+    fn anticipation_on_its_grid_follows_the_exact_one() {
+        let slip = slip();
+        let reference = corner(1.0);
+        let ahead = Lookahead {
+            segment: 7,
+            reference: &reference,
+        };
+        let mut grid = Anticipation::default();
+        let (mut worst_angle, mut worst_rate, mut swing) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..1500 {
+            let t = k as f64 * 0.001;
+            let exact = SideslipFeedForward::anticipating(
+                &slip,
+                t,
+                ANTICIPATION_HORIZON_S,
+                ANTICIPATION_STEP_S,
+                &reference,
+            );
+            let got = grid.at(&slip, t, &ahead);
+            worst_angle = worst_angle.max((got.angle - exact.angle).abs());
+            worst_rate = worst_rate.max((got.rate - exact.rate).abs());
+            swing = swing.max(exact.angle.abs());
+        }
+        assert!(
+            swing.to_degrees() > 3.0,
+            "β swings by {}°",
+            swing.to_degrees()
+        );
+        assert!(
+            worst_angle.to_degrees() < 0.002,
+            "angle off by {}°",
+            worst_angle.to_degrees()
+        );
+        assert!(worst_rate < 1e-3, "rate off by {worst_rate} rad/s");
+    }
+
+    /// A new segment (another reference function) starts its own grid: its first value is the
+    /// exact anticipation along the new reference, not one interpolated along the old one.
+    #[test]
+    fn a_new_segment_starts_a_new_grid() {
+        let slip = slip();
+        let (left, right) = (corner(1.0), corner(-1.0));
+        let mut grid = Anticipation::default();
+        for k in 0..=600 {
+            let ahead = Lookahead {
+                segment: 1,
+                reference: &left,
+            };
+            grid.at(&slip, k as f64 * 0.001, &ahead);
+        }
+        let t = 0.6005;
+        let ahead = Lookahead {
+            segment: 2,
+            reference: &right,
+        };
+        let exact = SideslipFeedForward::anticipating(
+            &slip,
+            t,
+            ANTICIPATION_HORIZON_S,
+            ANTICIPATION_STEP_S,
+            &right,
+        );
+        assert_eq!(grid.at(&slip, t, &ahead), exact);
+    }
 }

@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3, Vector4};
 
-use crate::control_loop::{ControlMetrics, Controllers, LoopConfig, Plant, RunLog, Sample, Sensed};
+use crate::control_loop::{
+    ControlMetrics, Controllers, Lookahead, LoopConfig, Plant, RunLog, Sample, Sensed,
+};
 use crate::fire::{
     detect_flames, detect_flames_in_frames, AgentEffect, FireField, FireModel, Flame, Spray,
     TestFire, ThermalCamera, ThermalImage,
@@ -731,6 +733,9 @@ impl<'a, P: Plant> Runner<'a, P> {
     fn segment(&mut self, segment: Segment) -> bool {
         let n = (segment.duration() / self.dt).round() as u64;
         let stage = segment.stage();
+        // Numbers the segment for the controllers' look ahead: no two segments start at the
+        // same step (an empty one runs none).
+        let segment_number = self.steps;
         for k in 0..n {
             if self.t >= self.m.scenario.time.max_sim_s {
                 self.ending = Some(Ending::TimeLimit);
@@ -759,13 +764,17 @@ impl<'a, P: Plant> Runner<'a, P> {
             };
             self.last_reference = reference.chassis;
             let (now, start) = (self.t, local);
-            let ahead = move |tau: f64| segment.chassis_at(tau - now + start);
+            let chassis_ahead = move |tau: f64| segment.chassis_at(tau - now + start);
+            let ahead = Lookahead {
+                segment: segment_number,
+                reference: &chassis_ahead,
+            };
             let mut sample = match self.controllers.step(
                 self.t,
                 &read,
                 &reference.chassis,
                 &reference.arm,
-                Some(&ahead),
+                Some(ahead),
                 self.plant,
             ) {
                 Ok(s) => s,
