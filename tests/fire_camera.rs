@@ -326,3 +326,69 @@ fn flicker_over_frames_tells_flame_from_glowing_char() {
         2
     );
 }
+
+/// The frame skips the scene's geometry outside the fire's window (see
+/// `ThermalImage::window_of`): every pixel must still read what a ray cast against the whole
+/// scene reads, from afar, from close by with the fire overflowing the image, from above, from
+/// a pose looking away, and for a tray.
+#[test]
+fn windowed_frame_reads_what_every_ray_sees() {
+    let crib = TestFire::new(FireClass::A, 20).unwrap();
+    let tray = TestFire::new(FireClass::B, 34).unwrap();
+    let cases = [
+        (
+            &crib,
+            Point3::new(3.0, -2.5, 1.6),
+            Point3::new(0.0, 0.0, 0.4),
+        ),
+        (
+            &crib,
+            Point3::new(0.9, -1.0, 0.9),
+            Point3::new(0.2, 0.0, 0.4),
+        ),
+        (
+            &crib,
+            Point3::new(0.3, 0.2, 3.0),
+            Point3::new(0.0, 0.0, 0.0),
+        ),
+        (
+            &crib,
+            Point3::new(2.0, 2.0, 1.0),
+            Point3::new(4.0, 4.0, 1.0),
+        ),
+        (
+            &tray,
+            Point3::new(2.0, -1.0, 2.5),
+            Point3::new(0.0, 0.0, 0.0),
+        ),
+    ];
+    for (k, (fire, eye, target)) in cases.into_iter().enumerate() {
+        let mut field = cold(fire);
+        for i in (0..fire.cells().len()).step_by(7) {
+            field.ignite(fire, i).unwrap();
+        }
+        let pose = look_at(eye, target);
+        let image = camera(0.0, 0.0, 1).capture(fire, &field, &pose).unwrap();
+        let range = CameraConfig::default().max_range_m;
+        let mut part_pixels = 0;
+        for v in 0..image.height {
+            for u in 0..image.width {
+                let (origin, dir) = image.ray_world(u as f64 + 0.5, v as f64 + 0.5);
+                let hit = fire.cast_ray(&origin, &dir, range);
+                let expect = hit.map_or(f32::INFINITY, |h| h.distance_m as f32);
+                let idx = (v * image.width + u) as usize;
+                assert_eq!(image.range_m[idx], expect, "case {k}, pixel ({u}, {v})");
+                if hit.is_some_and(|h| !matches!(h.target, firetwin::fire::HitTarget::Ground)) {
+                    part_pixels += 1;
+                }
+            }
+        }
+        // Cases 0-2 and the tray see the fire: the window must not have hidden it.
+        if k != 3 {
+            assert!(
+                part_pixels > 100,
+                "case {k}: {part_pixels} pixels on the fire"
+            );
+        }
+    }
+}

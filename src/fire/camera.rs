@@ -129,6 +129,19 @@ pub struct ThermalImage {
     pub range_m: Vec<f32>,
 }
 
+/// A rectangle of pixels, `[start, end)` in u and in v.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelWindow {
+    pub u: (u32, u32),
+    pub v: (u32, u32),
+}
+
+impl PixelWindow {
+    pub fn contains(&self, u: u32, v: u32) -> bool {
+        (self.u.0..self.u.1).contains(&u) && (self.v.0..self.v.1).contains(&v)
+    }
+}
+
 impl ThermalImage {
     /// Temperature of pixel (u, v) (K; NaN if it dropped out).
     pub fn temp(&self, u: u32, v: u32) -> f32 {
@@ -148,6 +161,48 @@ impl ThermalImage {
     pub fn ray_world(&self, x: f64, y: f64) -> (Point3<f64>, Unit<Vector3<f64>>) {
         let d = self.pose.rotation * self.ray_camera(x, y);
         (Point3::from(self.pose.translation.vector), d)
+    }
+
+    /// The pixels whose centre rays can meet `aabb`: the bounding rectangle of its corners'
+    /// projections, one pixel wider each way (the box is convex, so its image lies inside
+    /// its corners' hull); the whole image when a corner is not in front of the camera.
+    /// `None` (an empty box) gives an empty window.
+    pub fn window_of(&self, aabb: Option<[Point3<f64>; 2]>) -> PixelWindow {
+        let whole = PixelWindow {
+            u: (0, self.width),
+            v: (0, self.height),
+        };
+        let Some([lo, hi]) = aabb else {
+            return PixelWindow {
+                u: (0, 0),
+                v: (0, 0),
+            };
+        };
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for i in 0..8 {
+            let pick = |bit: usize, a: f64, b: f64| if i & bit == 0 { a } else { b };
+            let corner = Point3::new(
+                pick(1, lo.x, hi.x),
+                pick(2, lo.y, hi.y),
+                pick(4, lo.z, hi.z),
+            );
+            let c = self.pose.inverse_transform_point(&corner);
+            if c.x <= 1e-3 {
+                return whole;
+            }
+            let x = self.width as f64 / 2.0 - self.focal_px * c.y / c.x;
+            let y = self.height as f64 / 2.0 - self.focal_px * c.z / c.x;
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+        let span = |lo: f64, hi: f64, n: u32| {
+            let a = (lo - 1.0).floor().clamp(0.0, n as f64) as u32;
+            let b = (hi + 1.0).ceil().clamp(0.0, n as f64) as u32;
+            (a, b.max(a))
+        };
+        PixelWindow {
+            u: span(x0, x1, self.width),
+            v: span(y0, y1, self.height),
+        }
     }
 
     /// Continuous image coordinates of a world point, if it is in front of the camera and
@@ -203,10 +258,17 @@ impl ThermalCamera {
         };
         let origin = Point3::from(pose.translation.vector);
         let puffing_hz = puffing_frequency_hz(fire);
+        let window = img.window_of(fire.parts_aabb());
         for v in 0..h {
             for u in 0..w {
                 let (_, dir) = img.ray_world(u as f64 + 0.5, v as f64 + 0.5);
-                let (t, r) = match fire.cast_ray(&origin, &dir, c.max_range_m) {
+                // Outside the fire's window a ray can only meet the ground.
+                let hit = if window.contains(u, v) {
+                    fire.cast_ray(&origin, &dir, c.max_range_m)
+                } else {
+                    fire.cast_ground(&origin, &dir, c.max_range_m)
+                };
+                let (t, r) = match hit {
                     Some(hit) => {
                         let t = match hit.target {
                             HitTarget::Cell(i) => apparent_temperature_k(field, i, puffing_hz),

@@ -381,14 +381,7 @@ impl TestFire {
         dir: &Unit<Vector3<f64>>,
         max_m: f64,
     ) -> Option<RayHit> {
-        let t_ground = if origin.z <= 0.0 {
-            Some(0.0)
-        } else if dir.z < 0.0 {
-            Some(origin.z / -dir.z)
-        } else {
-            None
-        }
-        .filter(|t| *t <= max_m);
+        let t_ground = ground_distance(origin, dir, max_m);
         let scene_max = t_ground.unwrap_or(max_m);
         if let Some((leaf, toi)) = self.cast_parts(origin, dir, scene_max) {
             let t = toi as f64;
@@ -396,11 +389,31 @@ impl TestFire {
                 return Some(self.classify(leaf, origin, dir, t));
             }
         }
-        t_ground.map(|t| RayHit {
-            distance_m: t,
-            point: origin + dir.into_inner() * t,
-            target: HitTarget::Ground,
-        })
+        t_ground.map(|t| ground_hit(origin, dir, t))
+    }
+
+    /// [`Self::cast_ray`] for a ray known to miss every part (outside [`Self::parts_aabb`]):
+    /// the ground or nothing.
+    pub fn cast_ground(
+        &self,
+        origin: &Point3<f64>,
+        dir: &Unit<Vector3<f64>>,
+        max_m: f64,
+    ) -> Option<RayHit> {
+        ground_distance(origin, dir, max_m).map(|t| ground_hit(origin, dir, t))
+    }
+
+    /// The box around every part (the crib or tray and its stand), a little loose for the
+    /// f32 geometry; `None` when there are no parts.
+    pub fn parts_aabb(&self) -> Option<[Point3<f64>; 2]> {
+        if self.parts.is_empty() {
+            return None;
+        }
+        let b = self.bvh.root_aabb();
+        let pad = 1e-3;
+        let lo = Point3::new(b.mins.x as f64, b.mins.y as f64, b.mins.z as f64).map(|v| v - pad);
+        let hi = Point3::new(b.maxs.x as f64, b.maxs.y as f64, b.maxs.z as f64).map(|v| v + pad);
+        (lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z).then_some([lo, hi])
     }
 
     /// Ray cast against the parts only (f32 BVH): leaf index and time of impact.
@@ -730,4 +743,24 @@ fn tray_neighbours(grid: &PolarGrid) -> (Vec<u32>, Vec<u32>) {
         }
     }
     (offsets, index)
+}
+
+/// Where a ray meets the ground plane z = 0 within `max_m` (0 from below or on it).
+fn ground_distance(origin: &Point3<f64>, dir: &Unit<Vector3<f64>>, max_m: f64) -> Option<f64> {
+    if origin.z <= 0.0 {
+        Some(0.0)
+    } else if dir.z < 0.0 {
+        Some(origin.z / -dir.z)
+    } else {
+        None
+    }
+    .filter(|t| *t <= max_m)
+}
+
+fn ground_hit(origin: &Point3<f64>, dir: &Unit<Vector3<f64>>, t: f64) -> RayHit {
+    RayHit {
+        distance_m: t,
+        point: origin + dir.into_inner() * t,
+        target: HitTarget::Ground,
+    }
 }
