@@ -596,14 +596,22 @@ impl SideslipFeedForward {
         reference: &dyn Fn(f64) -> ChassisReference,
     ) -> Self {
         let n = (horizon_s / step_s).ceil().max(1.0) as usize;
-        let now = reference(t);
-        let mut w_b = reference(t + n as f64 * step_s).w;
+        Self::anticipating_at_nodes(slip, step_s, n, |k| reference(t + k as f64 * step_s))
+    }
+
+    /// [`Self::anticipating`] with the reference given at its integration nodes: `node(k)` is
+    /// the reference `k` steps of `step_s` ahead (k = 0 now, up to `n`), each asked for once,
+    /// so that a caller can keep them from one computation to the next.
+    pub fn anticipating_at_nodes(
+        slip: &SlipModel,
+        step_s: f64,
+        n: usize,
+        mut node: impl FnMut(usize) -> ChassisReference,
+    ) -> Self {
+        let now = node(0);
+        let mut w_b = node(n).w;
         for k in (0..n).rev() {
-            let r = if k == 0 {
-                now
-            } else {
-                reference(t + k as f64 * step_s)
-            };
+            let r = if k == 0 { now } else { node(k) };
             let (beta_v, beta_w) = slip.sideslip_partials(r.v, w_b);
             let c = (-beta_w).max(0.0);
             let target = r.w - beta_v * r.v_dot;

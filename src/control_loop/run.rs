@@ -156,11 +156,6 @@ pub const ANTICIPATION_HORIZON_S: f64 = 0.6;
 /// made the 20A physics run's max e3 worse (5 ms 1.09°, 2.5 ms 1.32°, 1 ms 1.50°, against
 /// 1.007° at 10 ms, each computed on a 10 ms grid), so the shipped figures rest on this choice.
 pub const ANTICIPATION_STEP_S: f64 = 0.01;
-/// The spacing of the times the anticipation is computed at, fine enough to give the 20A
-/// physics run's figures of an anticipation computed every control period (max e3 0.9954°
-/// against 0.9953°; a 5 ms grid gave 1.0008°, 10 ms 1.0066°: the implicit Euler nodes then sit
-/// at one phase of the integration step instead of sweeping through all of them).
-pub const ANTICIPATION_GRID_S: f64 = 0.002;
 
 /// The chassis reference ahead of now, for the sideslip's anticipation: `reference(τ)` at
 /// times τ ≥ now, and which stretch of the run it belongs to (a new `segment` number when the
@@ -172,9 +167,11 @@ pub struct Lookahead<'a> {
 }
 
 /// The anticipated sideslip ([`SideslipFeedForward::anticipating`]) computed every
-/// [`ANTICIPATION_GRID_S`] from the start of a segment and interpolated linearly in between:
-/// each computation integrates 60 steps along the reference, so doing it at every 1 ms
-/// control period cost ≈ 20 % of a physics mission.
+/// [`ANTICIPATION_GRID_S`] from the start of a segment and interpolated linearly in between.
+/// Each computation integrates 60 steps along the reference; doing it at every 1 ms control
+/// period cost ≈ 20 % of a physics mission. Its nodes lie on the grid (the integration step
+/// is a whole number of grid steps), so the references at the grid points ahead are kept, and
+/// each new grid point asks for one new reference instead of 61.
 #[derive(Debug, Clone, Default)]
 struct Anticipation {
     segment: Option<u64>,
@@ -184,33 +181,35 @@ struct Anticipation {
     index: u64,
     lo: SideslipFeedForward,
     hi: SideslipFeedForward,
+    /// The references at grid indices `first`, `first + 1`, … (as far as asked for).
+    first: u64,
+    references: std::collections::VecDeque<ChassisReference>,
 }
+
+/// Grid steps per integration step of the anticipation.
+const GRID_PER_STEP: u64 = 5;
+/// The spacing of the times the anticipation is computed at. 2 ms gives the 20A physics run's
+/// figures of an anticipation computed every control period (max e3 0.9963° against 0.9953°);
+/// a 5 ms grid gave 1.0008°, 10 ms 1.0066° (the implicit Euler nodes then sit at one phase of
+/// the integration step instead of sweeping through all of them).
+pub const ANTICIPATION_GRID_S: f64 = ANTICIPATION_STEP_S / GRID_PER_STEP as f64;
 
 impl Anticipation {
     fn at(&mut self, slip: &SlipModel, t: f64, ahead: &Lookahead) -> SideslipFeedForward {
-        let compute = |tau: f64| {
-            SideslipFeedForward::anticipating(
-                slip,
-                tau,
-                ANTICIPATION_HORIZON_S,
-                ANTICIPATION_STEP_S,
-                ahead.reference,
-            )
-        };
         let grid = |origin: f64, i: u64| origin + i as f64 * ANTICIPATION_GRID_S;
         if self.segment != Some(ahead.segment) || t < grid(self.origin, self.index) {
-            *self = Self {
-                segment: Some(ahead.segment),
-                origin: t,
-                index: 0,
-                lo: compute(t),
-                hi: compute(grid(t, 1)),
-            };
+            self.segment = Some(ahead.segment);
+            self.origin = t;
+            self.first = 0;
+            self.references.clear();
+            self.index = 0;
+            self.lo = self.compute(slip, 0, ahead);
+            self.hi = self.compute(slip, 1, ahead);
         }
         while t > grid(self.origin, self.index + 1) {
             self.index += 1;
             self.lo = self.hi;
-            self.hi = compute(grid(self.origin, self.index + 1));
+            self.hi = self.compute(slip, self.index + 1, ahead);
         }
         let t0 = grid(self.origin, self.index);
         let u = ((t - t0) / ANTICIPATION_GRID_S).clamp(0.0, 1.0);
@@ -218,6 +217,32 @@ impl Anticipation {
             angle: self.lo.angle + u * (self.hi.angle - self.lo.angle),
             rate: self.lo.rate + u * (self.hi.rate - self.lo.rate),
         }
+    }
+
+    /// The anticipation at grid index `i` (the indices asked for never decrease).
+    fn compute(&mut self, slip: &SlipModel, i: u64, ahead: &Lookahead) -> SideslipFeedForward {
+        while self.first < i && !self.references.is_empty() {
+            self.references.pop_front();
+            self.first += 1;
+        }
+        if self.references.is_empty() {
+            self.first = i;
+        }
+        let n = (ANTICIPATION_HORIZON_S / ANTICIPATION_STEP_S)
+            .ceil()
+            .max(1.0) as usize;
+        let (origin, first) = (self.origin, self.first);
+        let references = &mut self.references;
+        SideslipFeedForward::anticipating_at_nodes(slip, ANTICIPATION_STEP_S, n, |k| {
+            let j = i + k as u64 * GRID_PER_STEP;
+            while first + (references.len() as u64) <= j {
+                let next = first + references.len() as u64;
+                references.push_back((ahead.reference)(
+                    origin + next as f64 * ANTICIPATION_GRID_S,
+                ));
+            }
+            references[(j - first) as usize]
+        })
     }
 }
 
@@ -490,6 +515,15 @@ mod tests {
             ANTICIPATION_STEP_S,
             &right,
         );
-        assert_eq!(grid.at(&slip, t, &ahead), exact);
+        let got = grid.at(&slip, t, &ahead);
+        // The grid's node times are the same up to rounding.
+        assert!(
+            (got.angle - exact.angle).abs() < 1e-12,
+            "{got:?} vs {exact:?}"
+        );
+        assert!(
+            (got.rate - exact.rate).abs() < 1e-12,
+            "{got:?} vs {exact:?}"
+        );
     }
 }
