@@ -14,6 +14,18 @@ multibody work.
 import sys
 from collections import OrderedDict
 
+# Work done for one caller, wherever its leaves are: any frame of the stack naming it decides
+# first (the look ahead's leaves are trajectory II's path evaluations, which would otherwise
+# count as controllers and references).
+CALLERS = OrderedDict(
+    [
+        ("anticipated sideslip (the controllers' look ahead along trajectory II)",
+         ["SideslipFeedForward::anticipating"]),
+        ("camera (thermal frames, hot spots)", ["ThermalCamera::capture", "detect_flames"]),
+        ("fire deposit (spray rays)", ["FireField>::deposit"]),
+    ]
+)
+
 RULES = OrderedDict(
     [
         ("hooks (track conveyor, friction patches)", ["TrackHooks", "modify_solver_contacts"]),
@@ -32,8 +44,6 @@ RULES = OrderedDict(
         ("broad phase", ["broad_phase", "BroadPhase"]),
         ("rest of the Rapier step (islands, velocities, bookkeeping)", ["rapier3d::"]),
         ("plant outside Rapier (torques, drives, readings)", ["firetwin::sim::"]),
-        ("fire deposit (spray rays)", ["fire::spray", "FireField::deposit"]),
-        ("camera (thermal frames, hot spots)", ["fire::camera", "ThermalCamera"]),
         ("fire field update", ["fire::field", "FireField::step", "firetwin::fire::"]),
         ("controllers and references (arm SMC, chassis SMC, trajectory I / II)",
          ["firetwin::control::", "firetwin::plan::", "firetwin::robot::"]),
@@ -44,14 +54,16 @@ RULES = OrderedDict(
 
 def main(path):
     totals = OrderedDict((k, 0) for k in RULES)
+    totals.update((k, 0) for k in CALLERS)
     totals["other (start-up, allocator, libc)"] = 0
     for line in open(path):
         stack, _, count = line.rstrip().rpartition(" ")
         frames = stack.split(";")[::-1]  # leaf first
         n = int(count)
         # The first frame (from the leaf) that matches any rule decides.
-        best = None
-        for f in frames:
+        best = next((name for name, pats in CALLERS.items()
+                     if any(p in stack for p in pats)), None)
+        for f in frames if best is None else []:
             for name, pats in RULES.items():
                 if any(p in f for p in pats):
                     best = name
@@ -70,9 +82,9 @@ def main(path):
 # Who the constraint work is for: any frame of the stack (root to leaf) naming it.
 OWNERS = OrderedDict(
     [
-        ("impulse joints between two rigid bodies (the shoe welds)",
+        ("impulse joints between two rigid bodies",
          ["JointConstraintBuilder", "JointConstraint<"]),
-        ("impulse joints on a multibody link (the drives, the rods, the θ3 stop)",
+        ("impulse joints on a multibody link (the parallelogram's rods, the θ3 stop)",
          ["JointGenericExternalConstraintBuilder", "GenericJointConstraint"]),
         ("multibody joint limits and motors", ["JointGenericInternalConstraintBuilder"]),
         ("multibody mass matrix", ["update_mass_matrix"]),
