@@ -38,7 +38,7 @@
 //! let file = Path::new("scenarios/inline.toml");
 //! let scenario = Scenario::parse(file, text).unwrap();
 //! let model = RobotModel::load(scenario.urdf_path(file)).unwrap();
-//! let mission = Mission::from_parts(scenario, file, model).unwrap();
+//! let mission = Mission::from_parts(scenario.validate(file).unwrap(), file, model).unwrap();
 //! let mut plant = MissionPlant::build(&mission, PlantKind::Model).unwrap();
 //! let outcome = plant.run(&mission, &mut Quiet);
 //! let report = Report::new(&mission, &outcome, "model", 0.0);

@@ -495,7 +495,11 @@ fn refused_whatever_the_fire(path: &Path, rungs: &[Rung]) -> Result<bool, Missio
         let mut variant = scenario.clone();
         variant.fire.class = rung.class;
         *variant.fire.rating.get_mut() = rung.rating;
-        let message = match Mission::from_parts(variant, path, model.clone()) {
+        let prepared = variant
+            .validate(path)
+            .map_err(MissionError::from)
+            .and_then(|valid| Mission::from_parts(valid, path, model.clone()));
+        let message = match prepared {
             Ok(_) => return Ok(false),
             Err(e) => e.to_string(),
         };

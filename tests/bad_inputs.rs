@@ -178,7 +178,7 @@ fn every_malformed_urdf_named_by_a_scenario_exits_2_and_writes_nothing() {
 /// panics the parsers or the mission's pre-run checks, and every refusal names the file.
 #[test]
 fn the_fuzz_corpora_are_accepted_or_refused_naming_the_file() {
-    use firetwin::mission::Mission;
+    use firetwin::mission::{Mission, MissionError};
     use firetwin::robot::RobotModel;
     use firetwin::scenario::{decode, Scenario};
     let file = Path::new("corpus-input");
@@ -195,7 +195,10 @@ fn the_fuzz_corpora_are_accepted_or_refused_naming_the_file() {
                     .err()
                     .map(|e| e.to_string()),
                 _ => parsed().ok().and_then(|scenario| {
-                    Mission::from_parts(scenario, file, robot.clone())
+                    scenario
+                        .validate(file)
+                        .map_err(MissionError::from)
+                        .and_then(|valid| Mission::from_parts(valid, file, robot.clone()))
                         .err()
                         .map(|e| e.to_string())
                 }),

@@ -425,7 +425,7 @@ fn scenario_physics_smc_table_reaches_the_physics_run() {
     let file = dir.join("physics_smc_test.toml");
     let with = |table: &str| format!("{base}\n[chassis.physics_smc]\n{table}\n");
     let prepare = |text: &str| {
-        let scenario = Scenario::parse(&file, text)?;
+        let scenario = Scenario::parse(&file, text)?.validate(&file)?;
         Ok::<_, Box<dyn std::error::Error>>(Mission::from_parts(
             scenario,
             &file,

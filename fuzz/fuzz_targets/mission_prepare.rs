@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use firetwin::mission::Mission;
+use firetwin::mission::{Mission, MissionError};
 use firetwin::robot::RobotModel;
 use firetwin::scenario::{decode, Scenario};
 use libfuzzer_sys::fuzz_target;
@@ -25,7 +25,11 @@ fuzz_target!(|data: &[u8]| {
     let Ok(scenario) = decode(file, data).and_then(|text| Scenario::parse(file, text)) else {
         return;
     };
-    if let Err(e) = Mission::from_parts(scenario, file, robot().clone()) {
+    let prepared = scenario
+        .validate(file)
+        .map_err(MissionError::from)
+        .and_then(|valid| Mission::from_parts(valid, file, robot().clone()));
+    if let Err(e) = prepared {
         assert!(e.to_string().starts_with("fuzz.toml"), "{e}");
     }
 });

@@ -31,6 +31,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         firetwin::scenario::decode(&path, &text).map_err(firetwin::mission::MissionError::from)?;
     let scenario = Scenario::parse(&path, text).map_err(firetwin::mission::MissionError::from)?;
     let model = firetwin::robot::RobotModel::load(scenario.urdf_path(&path))?;
+    let scenario = scenario
+        .validate(&path)
+        .map_err(firetwin::mission::MissionError::from)?;
     let mission = Mission::from_parts(scenario, &path, model)?;
     let config = physics::plant_config(&mission);
     eprintln!(

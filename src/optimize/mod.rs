@@ -544,13 +544,18 @@ fn check_bound(base: &Base, vary: &Vary, value: f64) -> Result<(), String> {
         Target::Scenario(path) => {
             let text = base.render_scenario(&[(path, value)], base.urdf())?;
             let scenario = Scenario::from_text(scenario_file, &text).map_err(|e| e.to_string())?;
-            match Mission::from_parts(scenario, scenario_file, base.model.clone()) {
+            // The scenario's checks of a value name its key; other refusals (the top spray
+            // out of reach, a gain below the disturbance bound it implies) are the design's,
+            // for the search to rank.
+            let names_key = |message: &str| message.contains(&vary.key);
+            let valid = match scenario.validate(scenario_file) {
+                Ok(valid) => valid,
+                Err(e) if !names_key(&e.to_string()) => return Ok(()),
+                Err(e) => return Err(e.to_string()),
+            };
+            match Mission::from_parts(valid, scenario_file, base.model.clone()) {
                 Ok(_) | Err(MissionError::Plan { .. }) => Ok(()),
-                // The mission's own checks of a value name its key; other refusals (the top
-                // spray out of reach) are the design's, for the search to rank.
-                Err(MissionError::Invalid { message, .. }) if !message.contains(&vary.key) => {
-                    Ok(())
-                }
+                Err(MissionError::Invalid { message, .. }) if !names_key(&message) => Ok(()),
                 Err(e) => Err(e.to_string()),
             }
         }

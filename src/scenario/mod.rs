@@ -15,9 +15,11 @@ use crate::plan::{ChassisPathConfig, PassConfig};
 
 pub mod faults;
 pub mod record;
+pub mod validate;
 
 pub use faults::Faults;
 pub use record::RecordRates;
+pub use validate::{ValidParts, ValidScenario};
 
 /// A number that must be finite and > 0.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize)]

@@ -1,0 +1,330 @@
+//! The checks of a parsed scenario's values, and the typed settings they give: the one place
+//! where user input is judged. Each lower layer checks its own config with names relative to
+//! it (`substeps`, `k1`, `ambient_k`); this module says where that config sits in the
+//! scenario (`plant.substeps`). The mission takes the [`ValidScenario`] and checks nothing
+//! of it again.
+
+use std::path::Path;
+
+use crate::control_loop::LoopConfig;
+use crate::fire::{AgentEffect, FireModel};
+
+use super::{At, KeyPrefix, Scenario, ScenarioError};
+
+/// `gravity_mps2` (m/s²): from the Moon's 1.6 to beyond Jupiter's 24.8; the tracks need
+/// weight to grip, so 0 is not a test ground.
+pub const GRAVITY_MPS2: (f64, f64) = (1.0, 30.0);
+/// Upper bound of `time.max_sim_s` (s).
+pub const MAX_SIM_S: f64 = 3600.0;
+/// `time.control_period_s` (s): 0.1 ms to 10 ms. With `MAX_SIM_S` this bounds a run at
+/// 3.6·10⁷ control steps.
+pub const CONTROL_PERIOD_S: (f64, f64) = (1e-4, 0.01);
+/// `time.fire_period_s` (s): a whole multiple of the control period, at most 1 s.
+pub const MAX_FIRE_PERIOD_S: f64 = 1.0;
+/// `time.hold_s` (s): as the fire model's own hold.
+pub use crate::fire::HOLD_S;
+/// `record.rate_3d_hz` (Hz).
+pub const RATE_3D_HZ: (f64, f64) = (0.1, 1000.0);
+/// `record.thermal_hz` (Hz; 0: frames at the looks only).
+pub const THERMAL_HZ: (f64, f64) = (0.0, 100.0);
+/// `record.plot_every` (control steps).
+pub const PLOT_EVERY: (u32, u32) = (1, 10_000);
+/// `disturbances.knot_s` (s): the disturbance signal holds `max_sim_s / knot_s` knots.
+pub const KNOT_S: (f64, f64) = (1e-3, 10.0);
+
+/// A scenario whose every value has been checked, with the settings resolved from it.
+/// Made only by [`Scenario::validate`].
+#[derive(Debug, Clone)]
+pub struct ValidScenario {
+    scenario: Scenario,
+    fire_model: FireModel,
+    agent_effect: AgentEffect,
+    run_config: LoopConfig,
+    physics_run_config: LoopConfig,
+}
+
+/// The parts of a [`ValidScenario`], for the mission that runs it.
+pub struct ValidParts {
+    pub scenario: Scenario,
+    /// The fire class's burning calibration with `[fire.model]` applied.
+    pub fire_model: FireModel,
+    /// The agent's effect on this fire class with `[agent]` applied.
+    pub agent_effect: AgentEffect,
+    /// The control loop on the model-only plant.
+    pub run_config: LoopConfig,
+    /// The same for the Rapier plant (its chassis gains, the slip model, the twist loop).
+    pub physics_run_config: LoopConfig,
+}
+
+impl ValidScenario {
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    pub fn into_parts(self) -> ValidParts {
+        ValidParts {
+            scenario: self.scenario,
+            fire_model: self.fire_model,
+            agent_effect: self.agent_effect,
+            run_config: self.run_config,
+            physics_run_config: self.physics_run_config,
+        }
+    }
+}
+
+impl std::ops::Deref for ValidScenario {
+    type Target = Scenario;
+    fn deref(&self) -> &Scenario {
+        &self.scenario
+    }
+}
+
+/// An error about the scenario `file` whose place in the text is not known yet
+/// ([`ScenarioError::located`] finds it).
+fn invalid(file: &Path, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        file: file.to_path_buf(),
+        at: At(None),
+        key: KeyPrefix(None),
+        message: message.into(),
+    }
+}
+
+/// A number as a person reads it: `1e-9`, `1e300`, `0.001`.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `KEY: v is outside [lo, hi] UNIT` unless `lo ≤ v ≤ hi` (NaN is outside).
+fn in_range(
+    file: &Path,
+    key: &str,
+    v: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+) -> Result<(), ScenarioError> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            file,
+            format!(
+                "{key}: {} is outside the range [{}, {}] {unit}",
+                num(v),
+                num(lo),
+                num(hi)
+            ),
+        ))
+    }
+}
+
+impl ScenarioError {
+    /// An error of [`Scenario::validate`] placed at the line and column of what it is about
+    /// in the scenario `text` (see [`Scenario::locate_message`]); unchanged when it is
+    /// placed already or names nothing the text holds.
+    pub fn located(self, text: &str) -> Self {
+        match &self {
+            ScenarioError::Invalid {
+                file,
+                at: At(None),
+                key: KeyPrefix(None),
+                message,
+            } => Scenario::locate_message(file, text, message).unwrap_or(self),
+            _ => self,
+        }
+    }
+}
+
+impl Scenario {
+    /// Checks every value against its range and the settings of the layers below (fire,
+    /// camera, plant, gains, faults, disturbances), in the order a reader meets them; `file`
+    /// names the scenario in errors. The first problem is returned, without its place in
+    /// the text ([`ScenarioError::located`] adds it).
+    pub fn validate(self, file: &Path) -> Result<ValidScenario, ScenarioError> {
+        let scenario = self;
+        let class = scenario.fire.class;
+        let fire_err = |e: crate::fire::FireError| invalid(file, e.to_string());
+        let fire_model = FireModel::resolve(class, &scenario.fire.model).map_err(fire_err)?;
+        let agent_effect =
+            AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
+                .map_err(fire_err)?;
+        scenario.camera.validate().map_err(fire_err)?;
+        // Checked whichever plant runs, so that a bad `[plant]` table is refused every time.
+        scenario.plant.validate().map_err(|e| match e {
+            crate::sim::SimError::Config { field, problem } => {
+                invalid(file, format!("plant.{field}: {problem}"))
+            }
+            other => invalid(file, format!("plant: {other}")),
+        })?;
+        in_range(
+            file,
+            "gravity_mps2",
+            scenario.gravity_mps2,
+            GRAVITY_MPS2,
+            "m/s²",
+        )?;
+        let t = &scenario.time;
+        in_range(
+            file,
+            "time.control_period_s",
+            t.control_period_s,
+            CONTROL_PERIOD_S,
+            "s",
+        )?;
+        let ratio = t.fire_period_s / t.control_period_s;
+        if !(ratio >= 1.0
+            && (ratio - ratio.round()).abs() < 1e-9
+            && t.fire_period_s <= MAX_FIRE_PERIOD_S)
+        {
+            return Err(invalid(
+                file,
+                format!(
+                    "time.fire_period_s: {} must be a whole multiple (≥ 1) of time.control_period_s, at most {MAX_FIRE_PERIOD_S} s",
+                    num(t.fire_period_s)
+                ),
+            ));
+        }
+        // An hour is far beyond any extinguisher's discharge; the bound keeps the buffers
+        // sized by it (the disturbance signal) finite.
+        if !(t.max_sim_s > 0.0 && t.max_sim_s <= MAX_SIM_S) {
+            return Err(invalid(
+                file,
+                format!("time.max_sim_s: must be in (0, {MAX_SIM_S}] s"),
+            ));
+        }
+        if let Some(hold) = t.hold_s {
+            in_range(file, "time.hold_s", hold, HOLD_S, "s")?;
+        }
+        let rec = &scenario.record;
+        in_range(file, "record.rate_3d_hz", rec.rate_3d_hz, RATE_3D_HZ, "Hz")?;
+        in_range(file, "record.thermal_hz", rec.thermal_hz, THERMAL_HZ, "Hz")?;
+        if !(PLOT_EVERY.0..=PLOT_EVERY.1).contains(&rec.plot_every) {
+            return Err(invalid(
+                file,
+                format!(
+                    "record.plot_every: {} is outside the range [{}, {}] control steps",
+                    rec.plot_every, PLOT_EVERY.0, PLOT_EVERY.1
+                ),
+            ));
+        }
+        in_range(
+            file,
+            "disturbances.knot_s",
+            scenario.disturbances.knot_s,
+            KNOT_S,
+            "s",
+        )?;
+        let sp = &scenario.spray;
+        if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
+            return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));
+        }
+        for (key, v) in [
+            ("spray.range_m", sp.range_m),
+            ("spray.aim_distance_m", sp.aim_distance_m),
+            ("spray.blend_s", sp.blend_s),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(invalid(file, format!("{key}: must be a finite number > 0")));
+            }
+        }
+        if !(sp.top_spray_s >= 0.0 && sp.top_spray_s.is_finite()) {
+            return Err(invalid(
+                file,
+                "spray.top_spray_s: must be a finite time ≥ 0 s",
+            ));
+        }
+        if !(scenario.stage2.dwell_s >= 0.0 && scenario.stage2.dwell_s.is_finite()) {
+            return Err(invalid(file, "stage2.dwell_s: must be a finite time ≥ 0 s"));
+        }
+        let det = &scenario.stage2.detection;
+        if !(1..=20).contains(&det.frames) {
+            return Err(invalid(file, "stage2.detect.frames: must be in 1..=20"));
+        }
+        if !(det.frame_interval_s >= t.control_period_s && det.frame_interval_s <= 1.0) {
+            return Err(invalid(
+                file,
+                "stage2.detect.frame_interval_s: must be in [time.control_period_s, 1] s",
+            ));
+        }
+        if !(det.min_flicker_k >= 0.0 && det.min_flicker_k.is_finite()) {
+            return Err(invalid(
+                file,
+                "stage2.detect.min_flicker_k: must be a finite temperature span ≥ 0 K",
+            ));
+        }
+        if !(det.threshold_k.is_finite() && det.threshold_k > 0.0) {
+            return Err(invalid(
+                file,
+                "stage2.detect.threshold_k: must be a finite temperature > 0 K",
+            ));
+        }
+        let run_config = LoopConfig {
+            control_period_s: t.control_period_s,
+            arm_smc: scenario.arm.smc,
+            chassis_smc: scenario.chassis.smc,
+            payload_kg: scenario.robot.payload_kg.0,
+            gravity_mps2: scenario.gravity_mps2,
+            ..LoopConfig::default()
+        };
+        // The slip model belongs to the tracked chassis; the model-only plant (Eq. 9) has no
+        // slip and gets its accelerations directly.
+        // The Rapier plant's chassis has its own gains, and the twist loop ramps the tracks
+        // at the plant's drive limit.
+        let mut physics_run_config = LoopConfig {
+            slip: scenario.robot.slip,
+            chassis_smc: scenario.chassis.physics_smc,
+            twist_loop: scenario.chassis.twist_loop,
+            ..run_config
+        };
+        physics_run_config.twist_loop.track_accel_mps2 = scenario.plant.track_max_accel_mps2;
+        scenario
+            .faults
+            .check()
+            .map_err(|message| invalid(file, message))?;
+        scenario
+            .disturbances
+            .validate()
+            .map_err(|e| invalid(file, e.in_section("disturbances").to_string()))?;
+        // Each gain table named where it sits in the scenario.
+        let control = |checked: Result<(), crate::control::ControlError>, section: &str| {
+            checked.map_err(|e| invalid(file, e.in_section(section).to_string()))
+        };
+        control(scenario.arm.smc.validate(), "arm.smc")?;
+        for (gains, section) in [
+            (&scenario.chassis.smc, "chassis.smc"),
+            (&scenario.chassis.physics_smc, "chassis.physics_smc"),
+        ] {
+            control(gains.validate(), section)?;
+            // Eq. 11 against the bounds the model-only plant injects.
+            control(
+                gains.check_disturbance_bound(scenario.disturbances.chassis_max),
+                section,
+            )?;
+        }
+        control(
+            physics_run_config.twist_loop.validate(),
+            "chassis.twist_loop",
+        )?;
+        if let Some(slip) = &scenario.robot.slip {
+            control(slip.validate("slip_model"), "chassis")?;
+        }
+        // What is left to check is the loop's own (period, payload, gravity), from the
+        // scenario's checked values.
+        for config in [&run_config, &physics_run_config] {
+            config
+                .validate()
+                .map_err(|e| invalid(file, e.to_string()))?;
+        }
+        Ok(ValidScenario {
+            scenario,
+            fire_model,
+            agent_effect,
+            run_config,
+            physics_run_config,
+        })
+    }
+}
