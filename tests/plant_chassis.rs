@@ -96,7 +96,7 @@ fn straight_line_reaches_and_holds_0_88_mps() {
         }
         if t >= 0.6 {
             worst_speed = worst_speed.max((s.chassis.v - 0.88).abs() / 0.88);
-            worst_lateral = worst_lateral.max(s.chassis.v_lateral.abs());
+            worst_lateral = worst_lateral.max(s.chassis_v_lateral_mps.abs());
             worst_w = worst_w.max(s.chassis.w.abs());
         }
         worst_gap = worst_gap.max((s.track_speeds_mps[0] - s.chassis.v).abs());
@@ -173,7 +173,7 @@ fn skid_steer_matches_the_coulomb_prediction() {
             rig.step(left, right);
             let s = rig.plant.sense();
             u += s.chassis.v / n as f64;
-            v += s.chassis.v_lateral / n as f64;
+            v += s.chassis_v_lateral_mps / n as f64;
             w += s.chassis.w / n as f64;
             let stations = rig.plant.track_stations();
             loads.resize(stations.len(), 0.0);

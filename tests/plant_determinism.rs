@@ -28,7 +28,7 @@ fn noisy(seed: u64) -> PlantConfig {
 fn bits(s: &Sensors) -> Vec<u64> {
     let c = &s.chassis;
     let n = s.nozzle.to_homogeneous();
-    [s.time_s, c.x, c.y, c.phi, c.v, c.v_lateral, c.w]
+    [s.time_s, c.x, c.y, c.phi, c.v, s.chassis_v_lateral_mps, c.w]
         .into_iter()
         .chain(s.q.iter().copied())
         .chain(s.qd.iter().copied())

@@ -88,7 +88,7 @@ fn slip_model_predicts_a_circle_it_was_not_fitted_on() {
             let c = plant.sense().chassis;
             sum[0] += c.v / 1000.0;
             sum[1] += c.w / 1000.0;
-            sum[2] += c.v_lateral / 1000.0;
+            sum[2] += plant.sense().chassis_v_lateral_mps / 1000.0;
         }
     }
     let [v_got, w_got, vy_got] = sum;

@@ -599,7 +599,9 @@ fn derive_limits(arm: &ArmChain, check: &Checker) -> Result<ArmLimits, RobotErro
 }
 
 /// Mass properties of one URDF link in its own frame.
-fn link_inertia(link: &urdf_rs::Link) -> RigidInertia {
+/// A URDF link's inertial (mass, inertia tensor at its `<origin>`) in the link's frame: the
+/// one reading of it, for the controllers' model and the Rapier plant's bodies alike.
+pub fn link_inertia(link: &urdf_rs::Link) -> RigidInertia {
     let i = &link.inertial.inertia;
     let body = RigidInertia {
         mass: link.inertial.mass.value,

@@ -32,7 +32,7 @@ impl control_loop::Plant for Plant {
                 v: s.chassis.v,
                 w: s.chassis.w,
             },
-            v_lateral: s.chassis.v_lateral,
+            v_lateral: s.chassis_v_lateral_mps,
             q: s.q,
             qd: s.qd,
         }

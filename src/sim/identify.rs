@@ -96,7 +96,7 @@ fn circle(
             let c = &s.chassis;
             for (acc, v) in sum.iter_mut().zip([
                 c.v,
-                c.v_lateral,
+                s.chassis_v_lateral_mps,
                 c.w,
                 s.track_speeds_mps[0],
                 s.track_speeds_mps[1],

@@ -187,6 +187,7 @@ impl Plant {
                 q,
                 qd: Vector4::zeros(),
                 chassis: ChassisState::default(),
+                chassis_v_lateral_mps: 0.0,
                 nozzle: Isometry3::identity(),
                 track_speeds_mps: [0.0; 2],
             },
@@ -308,17 +309,20 @@ impl Plant {
             }
             None => (self.frozen_q, Vector4::zeros()),
         };
+        let (chassis, chassis_v_lateral_mps) = self.chassis_state();
         Sensors {
             time_s: self.time(),
             q,
             qd,
-            chassis: self.chassis_state(),
+            chassis,
+            chassis_v_lateral_mps,
             nozzle: self.nozzle_pose(&q),
             track_speeds_mps: self.track_speeds(),
         }
     }
 
-    fn chassis_state(&self) -> ChassisState {
+    /// The chassis state and its reference point's sideways speed (to its left, m/s).
+    fn chassis_state(&self) -> (ChassisState, f64) {
         let pose = self.chassis_pose();
         let heading = pose.rotation * Vector3::x();
         let phi = wrap_angle(heading.y.atan2(heading.x));
@@ -329,14 +333,14 @@ impl Plant {
         let v = vec_f64(rb.linvel()) + omega.cross(&(pose.translation.vector - com));
         let forward = Vector3::new(phi.cos(), phi.sin(), 0.0);
         let left = Vector3::new(-phi.sin(), phi.cos(), 0.0);
-        ChassisState {
+        let state = ChassisState {
             x: pose.translation.x,
             y: pose.translation.y,
             phi,
             v: v.dot(&forward),
-            v_lateral: v.dot(&left),
             w: omega.z,
-        }
+        };
+        (state, v.dot(&left))
     }
 
     fn nozzle_pose(&self, q: &Vector4<f64>) -> Isometry3<f64> {

@@ -5,29 +5,15 @@ use nalgebra::{Isometry3, Translation3, Vector4};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use serde::Serialize;
 
 use super::config::SensorNoise;
 use crate::angle::wrap_angle;
 
-/// The chassis in the world's ground plane, as the paper's chassis controller sees it.
-///
-/// The reference point is the URDF chassis frame's origin: on the ground under the
-/// geometric centre, directly below the chassis body's centre of mass.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
-pub struct ChassisState {
-    /// Position of the reference point (m).
-    pub x: f64,
-    pub y: f64,
-    /// Heading: angle of the chassis x axis from the world x axis, in (−π, π] (rad).
-    pub phi: f64,
-    /// Forward speed: the reference point's ground velocity along the heading (m/s).
-    pub v: f64,
-    /// Sideways speed (to the chassis's left): non-zero only when the tracks skid (m/s).
-    pub v_lateral: f64,
-    /// Yaw rate (rad/s).
-    pub w: f64,
-}
+/// The chassis in the world's ground plane, as the paper's chassis controller sees it: the
+/// controllers' own type. Its reference point is the URDF chassis frame's origin (on the
+/// ground under the geometric centre, below the chassis body's centre of mass); this
+/// reading's heading is wrapped to (−π, π].
+pub use crate::control::ChassisState;
 
 /// What the controllers get each control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +25,9 @@ pub struct Sensors {
     /// Joint rates (rad/s).
     pub qd: Vector4<f64>,
     pub chassis: ChassisState,
+    /// Sideways speed of the chassis reference point (to the chassis' left): non-zero only
+    /// when the tracks skid (m/s).
+    pub chassis_v_lateral_mps: f64,
     /// Nozzle frame in the world (+x is the spray axis).
     pub nozzle: Isometry3<f64>,
     /// Belt speeds `[left, right]` from the track drive encoders (m/s).
@@ -83,7 +72,7 @@ impl Noise {
         out.chassis.y += self.sample(s.chassis_xy_m);
         out.chassis.phi = wrap_angle(out.chassis.phi + self.sample(s.chassis_phi_rad));
         out.chassis.v += self.sample(s.chassis_v_mps);
-        out.chassis.v_lateral += self.sample(s.chassis_v_mps);
+        out.chassis_v_lateral_mps += self.sample(s.chassis_v_mps);
         out.chassis.w += self.sample(s.chassis_w_radps);
         let dp = nalgebra::Vector3::new(
             self.sample(s.nozzle_m),

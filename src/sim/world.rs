@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3, Vector4};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector4};
 use rapier3d::glamx::Vec3;
 use rapier3d::math::{Pose, Rotation};
 use rapier3d::prelude::*;
@@ -20,7 +20,7 @@ use super::error::SimError;
 use super::tracks::{self, ContactLaw, TrackGround, TrackStation};
 use crate::robot::coords;
 use crate::robot::inertia::RigidInertia;
-use crate::robot::model::{pose_of, ARM_JOINTS, TRACK_LINKS};
+use crate::robot::model::{link_inertia, pose_of, ARM_JOINTS, TRACK_LINKS};
 use crate::robot::RobotModel;
 
 /// Collision groups. The robot never collides with itself (the joint limits keep the arm
@@ -131,19 +131,6 @@ fn model_err(link: &str, problem: impl Into<String>) -> SimError {
         link: link.to_string(),
         problem: problem.into(),
     }
-}
-
-/// Mass properties of one URDF link in its own frame.
-fn link_inertia(link: &urdf_rs::Link) -> RigidInertia {
-    let i = &link.inertial.inertia;
-    RigidInertia {
-        mass: link.inertial.mass.value,
-        com: Vector3::zeros(),
-        inertia: Matrix3::new(
-            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-        ),
-    }
-    .transformed(&pose_of(&link.inertial.origin))
 }
 
 /// The link that owns each URDF link, and the link's pose in the owner's frame. Walks up
