@@ -103,3 +103,75 @@ impl Extinguisher {
         self.used_kg >= self.charge_kg
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1 kg at 0.5 kg/s behind a 0.1 s delay, in 0.1 s control periods.
+    fn extinguisher(mode: ValveMode) -> Extinguisher {
+        Extinguisher::new(1.0, 0.5, 0.1, mode)
+    }
+
+    #[test]
+    fn the_valve_opens_after_its_delay_and_books_the_charge_until_it_is_spent() {
+        let mut e = extinguisher(ValveMode::OnTarget);
+        assert_eq!(e.open(0.0, 0.1, true), None, "within the delay");
+        let (mut t, mut open_s) = (0.1, 0.0);
+        while let Some(open) = e.open(t, 0.1, true) {
+            open_s += open;
+            t += 0.1;
+            assert!(t < 10.0, "the charge never ran out");
+        }
+        // 1 kg / 0.5 kg/s: 2 s open, then nothing is left.
+        assert!((open_s - 2.0).abs() < 1e-9, "{open_s}");
+        assert!((e.open_s() - 2.0).abs() < 1e-9);
+        assert!(e.exhausted());
+        assert!(e.remaining_kg().abs() < 1e-12);
+        assert_eq!(e.open(t, 0.1, true), None);
+    }
+
+    #[test]
+    fn closing_the_valve_restarts_its_delay() {
+        let mut e = extinguisher(ValveMode::OnTarget);
+        assert_eq!(e.open(0.0, 0.1, true), None);
+        assert!(e.open(0.1, 0.1, true).is_some());
+        assert_eq!(e.open(0.2, 0.1, false), None);
+        assert_eq!(e.open(0.3, 0.1, true), None, "the delay again");
+        assert!(e.open(0.4, 0.1, true).is_some());
+    }
+
+    #[test]
+    fn continuous_mode_keeps_the_valve_asked_open_from_the_plans_first_opening() {
+        let mut continuous = extinguisher(ValveMode::Continuous);
+        let mut on_target = extinguisher(ValveMode::OnTarget);
+        for (plan_open, continuous_asked, on_target_asked) in [
+            (false, false, false),
+            (true, true, true),
+            (false, true, false),
+        ] {
+            assert_eq!(continuous.requested(plan_open), continuous_asked);
+            assert_eq!(on_target.requested(plan_open), on_target_asked);
+        }
+    }
+
+    #[test]
+    fn the_pending_spray_is_handed_over_once() {
+        let mut e = extinguisher(ValveMode::OnTarget);
+        let spray = Spray {
+            origin: nalgebra::Point3::origin(),
+            axis: nalgebra::Vector3::x_axis(),
+            half_angle_rad: 0.2,
+            range_m: 5.0,
+            flow_kg_s: 0.5,
+        };
+        e.sprayed(spray, 0.1);
+        e.sprayed(spray, 0.05);
+        let (given, open_s) = e.take_pending();
+        assert!(given.is_some());
+        assert!((open_s - 0.15).abs() < 1e-12);
+        let (again, none_s) = e.take_pending();
+        assert!(again.is_none());
+        assert_eq!(none_s, 0.0);
+    }
+}
