@@ -212,7 +212,7 @@ fn noise_and_dropout_are_seeded() {
     )
     .unwrap_err()
     .to_string();
-    assert!(msg.contains("camera.dropout_prob"), "{msg}");
+    assert!(msg.contains("invalid dropout_prob"), "{msg}");
 }
 
 /// Several separate lit cells are reported separately, each at its cell; 4- vs 8-connectivity

@@ -295,7 +295,7 @@ fn invalid_calibration_names_the_field() {
     .unwrap_err()
     .to_string();
     assert!(
-        msg.contains("fire.model.reignite_intensity") && msg.contains("1.5"),
+        msg.contains("invalid reignite_intensity") && msg.contains("1.5"),
         "{msg}"
     );
     let mut effect = AgentEffect::defaults(AgentKind::Powder, FireClass::A);
@@ -303,7 +303,7 @@ fn invalid_calibration_names_the_field() {
     let msg = FireField::new(&fire, FireModel::for_class(FireClass::A), effect)
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("agent.extinguish_kg_m2"), "{msg}");
+    assert!(msg.contains("invalid extinguish_kg_m2"), "{msg}");
     let mut f = FireField::with_agent(&fire, AgentKind::Powder).unwrap();
     assert!(f.step(&fire, f64::INFINITY).is_err());
     assert!(f.try_cell(fire.cell_count()).is_err());

@@ -319,7 +319,7 @@ fn calibration_tables_in_toml() {
         .unwrap_err()
         .to_string();
     assert!(
-        msg.contains("agent.hold_kg_m2") && msg.contains("-1"),
+        msg.contains("invalid hold_kg_m2") && msg.contains("-1"),
         "{msg}"
     );
 

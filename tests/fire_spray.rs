@@ -391,10 +391,7 @@ fn invalid_spray_names_the_field() {
     let err = f.deposit(&fire, &spray, 1e-3).unwrap_err();
     assert!(matches!(
         err,
-        FireError::InvalidParameter {
-            field: "spray.half_angle_rad",
-            ..
-        }
+        FireError::InvalidParameter { ref field, .. } if field == "spray.half_angle_rad"
     ));
     spray.half_angle_rad = 0.1;
     spray.flow_kg_s = f64::NAN;

@@ -144,38 +144,38 @@ impl AgentEffect {
         Ok(effect)
     }
 
-    /// Checks every field; the error names the field (`agent.<name>`).
+    /// Checks every field; the error names the field as in the `[agent]` table (`hold_kg_m2`).
     pub fn validate(&self) -> Result<(), FireError> {
         check_min(
-            "agent.extinguish_kg_m2",
+            "extinguish_kg_m2",
             self.extinguish_kg_m2,
             0.0,
             true,
             "a finite areal density > 0 kg/m²",
         )?;
         check_min(
-            "agent.hold_kg_m2",
+            "hold_kg_m2",
             self.hold_kg_m2,
             0.0,
             false,
             "a finite areal density >= 0 kg/m²",
         )?;
         check_min(
-            "agent.consumption_per_s",
+            "consumption_per_s",
             self.consumption_per_s,
             0.0,
             false,
             "a finite rate >= 0 1/s",
         )?;
         check_min(
-            "agent.decay_per_s",
+            "decay_per_s",
             self.decay_per_s,
             0.0,
             false,
             "a finite rate >= 0 1/s",
         )?;
         check_min(
-            "agent.cooling_per_kg_m2_s",
+            "cooling_per_kg_m2_s",
             self.cooling_per_kg_m2_s,
             0.0,
             false,
@@ -183,13 +183,13 @@ impl AgentEffect {
         )?;
         if !(0.0..=1.0).contains(&self.cloud_fraction) {
             return Err(FireError::InvalidParameter {
-                field: "agent.cloud_fraction",
+                field: "cloud_fraction".into(),
                 value: self.cloud_fraction,
                 expected: "a share in [0, 1]",
             });
         }
         check_min(
-            "agent.cloud_radius_m",
+            "cloud_radius_m",
             self.cloud_radius_m,
             0.0,
             true,

@@ -53,40 +53,40 @@ impl Default for CameraConfig {
 }
 
 impl CameraConfig {
-    /// Checks every field; the error names the field (`camera.<name>`).
+    /// Checks every field; the error names the field as in the `[camera]` table (`width`).
     pub fn validate(&self) -> Result<(), FireError> {
-        for (field, v) in [("camera.width", self.width), ("camera.height", self.height)] {
+        for (field, v) in [("width", self.width), ("height", self.height)] {
             if v == 0 || v > 8192 {
                 return Err(FireError::InvalidParameter {
-                    field,
+                    field: field.into(),
                     value: v as f64,
                     expected: "an image size in 1..=8192 pixels",
                 });
             }
         }
         check_range(
-            "camera.hfov_rad",
+            "hfov_rad",
             self.hfov_rad,
             1e-3,
             std::f64::consts::PI - 1e-3,
             "a field of view in (0, π) rad",
         )?;
         check_min(
-            "camera.max_range_m",
+            "max_range_m",
             self.max_range_m,
             0.0,
             true,
             "a finite range > 0 m",
         )?;
         check_min(
-            "camera.noise_std_k",
+            "noise_std_k",
             self.noise_std_k,
             0.0,
             false,
             "a finite standard deviation >= 0 K",
         )?;
         check_range(
-            "camera.dropout_prob",
+            "dropout_prob",
             self.dropout_prob,
             0.0,
             1.0,

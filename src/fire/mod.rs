@@ -196,8 +196,9 @@ pub enum FireError {
     /// A numeric parameter out of its valid range.
     #[error("invalid {field} = {value}: {expected}")]
     InvalidParameter {
-        /// Name of the field, as in the TOML table or the struct (`agent.hold_kg_m2`).
-        field: &'static str,
+        /// Name of the field relative to the settings checked (`hold_kg_m2`), unless a
+        /// reader said where they sit ([`FireError::in_section`]: `agent.hold_kg_m2`).
+        field: String,
         /// The offending value.
         value: f64,
         /// What would have been valid.
@@ -221,6 +222,24 @@ pub enum FireError {
     },
 }
 
+impl FireError {
+    /// The same error, its field named as `section.field`.
+    pub fn in_section(self, section: &str) -> Self {
+        match self {
+            FireError::InvalidParameter {
+                field,
+                value,
+                expected,
+            } => FireError::InvalidParameter {
+                field: format!("{section}.{field}"),
+                value,
+                expected,
+            },
+            other => other,
+        }
+    }
+}
+
 /// Checks that `value` is finite and `>= min` (or `> min` when `strict`).
 pub(crate) fn check_min(
     field: &'static str,
@@ -234,7 +253,7 @@ pub(crate) fn check_min(
         Ok(())
     } else {
         Err(FireError::InvalidParameter {
-            field,
+            field: field.into(),
             value,
             expected,
         })
@@ -253,7 +272,7 @@ pub(crate) fn check_range(
         Ok(())
     } else {
         Err(FireError::InvalidParameter {
-            field,
+            field: field.into(),
             value,
             expected,
         })

@@ -125,66 +125,66 @@ impl FireModel {
         Ok(model)
     }
 
-    /// Checks every field; the error names the field (`fire.model.<name>`).
+    /// Checks every field; the error names the field as in the `[fire.model]` table (`hold_s`).
     pub fn validate(&self) -> Result<(), FireError> {
         check_min(
-            "fire.model.ambient_k",
+            "ambient_k",
             self.ambient_k,
             0.0,
             true,
             "a finite temperature > 0 K",
         )?;
         check_min(
-            "fire.model.flame_temp_k",
+            "flame_temp_k",
             self.flame_temp_k,
             self.ambient_k,
             true,
             "a finite temperature above ambient_k",
         )?;
         check_min(
-            "fire.model.out_temp_k",
+            "out_temp_k",
             self.out_temp_k,
             self.ambient_k,
             false,
             "a finite temperature >= ambient_k",
         )?;
         check_min(
-            "fire.model.cooling_time_s",
+            "cooling_time_s",
             self.cooling_time_s,
             0.0,
             true,
             "a finite time > 0 s",
         )?;
         check_min(
-            "fire.model.reignite_temp_k",
+            "reignite_temp_k",
             self.reignite_temp_k,
             self.ambient_k,
             true,
             "a finite temperature above ambient_k",
         )?;
         check_min(
-            "fire.model.reignite_delay_s",
+            "reignite_delay_s",
             self.reignite_delay_s,
             0.0,
             false,
             "a finite time >= 0 s",
         )?;
         check_range(
-            "fire.model.reignite_intensity",
+            "reignite_intensity",
             self.reignite_intensity,
             f64::MIN_POSITIVE,
             1.0,
             "a fraction in (0, 1]",
         )?;
         check_min(
-            "fire.model.regrowth_time_s",
+            "regrowth_time_s",
             self.regrowth_time_s,
             0.0,
             true,
             "a finite time > 0 s",
         )?;
         check_min(
-            "fire.model.dry_kg_m2",
+            "dry_kg_m2",
             self.dry_kg_m2,
             0.0,
             false,
@@ -192,13 +192,13 @@ impl FireModel {
         )?;
         if self.spray_rays == 0 || self.spray_rays > 1 << 20 {
             return Err(FireError::InvalidParameter {
-                field: "fire.model.spray_rays",
+                field: "spray_rays".into(),
                 value: self.spray_rays as f64,
                 expected: "an integer in 1..=1048576",
             });
         }
         check_min(
-            "fire.model.preburn_s",
+            "preburn_s",
             self.preburn_s,
             0.0,
             false,
@@ -207,7 +207,7 @@ impl FireModel {
         // The hold is simulated in 0.1 s steps after the mission: bounded as `time.hold_s`.
         if !(self.hold_s >= 0.0 && self.hold_s <= HOLD_S.1) {
             return Err(FireError::InvalidParameter {
-                field: "fire.model.hold_s",
+                field: "hold_s".into(),
                 value: self.hold_s,
                 expected: "a time in [0, 3600] s",
             });

@@ -88,7 +88,7 @@ impl Spray {
         ] {
             if !v.is_finite() {
                 return Err(FireError::InvalidParameter {
-                    field,
+                    field: field.into(),
                     value: v,
                     expected: "a finite coordinate",
                 });

@@ -147,12 +147,16 @@ impl Scenario {
     pub fn validate(self, file: &Path) -> Result<ValidScenario, ScenarioError> {
         let scenario = self;
         let class = scenario.fire.class;
-        let fire_err = |e: crate::fire::FireError| invalid(file, e.to_string());
-        let fire_model = FireModel::resolve(class, &scenario.fire.model).map_err(fire_err)?;
+        // Each calibration named where its table sits in the scenario.
+        let fire_err = |section: &'static str| {
+            move |e: crate::fire::FireError| invalid(file, e.in_section(section).to_string())
+        };
+        let fire_model =
+            FireModel::resolve(class, &scenario.fire.model).map_err(fire_err("fire.model"))?;
         let agent_effect =
             AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
-                .map_err(fire_err)?;
-        scenario.camera.validate().map_err(fire_err)?;
+                .map_err(fire_err("agent"))?;
+        scenario.camera.validate().map_err(fire_err("camera"))?;
         // Checked whichever plant runs, so that a bad `[plant]` table is refused every time.
         scenario.plant.validate().map_err(|e| match e {
             crate::sim::SimError::Config { field, problem } => {
