@@ -595,8 +595,13 @@ impl SideslipFeedForward {
         step_s: f64,
         reference: &dyn Fn(f64) -> ChassisReference,
     ) -> Self {
-        let n = (horizon_s / step_s).ceil().max(1.0) as usize;
+        let n = Self::anticipation_steps(horizon_s, step_s);
         Self::anticipating_at_nodes(slip, step_s, n, |k| reference(t + k as f64 * step_s))
+    }
+
+    /// How many integration steps of `step_s` the anticipation takes to look `horizon_s` ahead.
+    pub fn anticipation_steps(horizon_s: f64, step_s: f64) -> usize {
+        (horizon_s / step_s).ceil().max(1.0) as usize
     }
 
     /// [`Self::anticipating`] with the reference given at its integration nodes: `node(k)` is

@@ -228,9 +228,8 @@ impl Anticipation {
         if self.references.is_empty() {
             self.first = i;
         }
-        let n = (ANTICIPATION_HORIZON_S / ANTICIPATION_STEP_S)
-            .ceil()
-            .max(1.0) as usize;
+        let n =
+            SideslipFeedForward::anticipation_steps(ANTICIPATION_HORIZON_S, ANTICIPATION_STEP_S);
         let (origin, first) = (self.origin, self.first);
         let references = &mut self.references;
         SideslipFeedForward::anticipating_at_nodes(slip, ANTICIPATION_STEP_S, n, |k| {

@@ -190,8 +190,7 @@ impl ThermalImage {
             if c.x <= 1e-3 {
                 return whole;
             }
-            let x = self.width as f64 / 2.0 - self.focal_px * c.y / c.x;
-            let y = self.height as f64 / 2.0 - self.focal_px * c.z / c.x;
+            let (x, y) = self.image_point(&c);
             (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
         }
         let span = |lo: f64, hi: f64, n: u32| {
@@ -212,10 +211,17 @@ impl ThermalImage {
         if c.x <= 0.0 {
             return None;
         }
-        let x = self.width as f64 / 2.0 - self.focal_px * c.y / c.x;
-        let y = self.height as f64 / 2.0 - self.focal_px * c.z / c.x;
+        let (x, y) = self.image_point(&c);
         let inside = x >= 0.0 && y >= 0.0 && x < self.width as f64 && y < self.height as f64;
         inside.then_some((x, y))
+    }
+
+    /// Continuous image coordinates of a point in the camera frame (+x forward, c.x > 0).
+    fn image_point(&self, c: &Point3<f64>) -> (f64, f64) {
+        (
+            self.width as f64 / 2.0 - self.focal_px * c.y / c.x,
+            self.height as f64 / 2.0 - self.focal_px * c.z / c.x,
+        )
     }
 }
 
