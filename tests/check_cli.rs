@@ -1,5 +1,6 @@
 //! `firetwin check` as a user runs it: the shipped scenarios pass with a JUnit file CI can
-//! read; a 2 % slower chassis in one scenario of a copy fails that scenario's timing
+//! read (here on the model-only plant: tests/scenario_regression.rs checks both plants through
+//! the same code); a 2 % slower chassis in one scenario of a copy fails that scenario's timing
 //! figures; `--bless` accepts the new values and keeps the tolerance rules; bad expect
 //! files are named with their line; a scenario without an expect file is not checked.
 
@@ -61,7 +62,15 @@ fn junit_testcases(file: &Path) -> Vec<(String, String, Vec<String>)> {
 fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_and_plant() {
     let dir = tempfile::tempdir().unwrap();
     let junit = dir.path().join("check.xml");
-    let (code, stdout, stderr) = run(&["check", "--jobs", "2", "--junit", junit.to_str().unwrap()]);
+    let (code, stdout, stderr) = run(&[
+        "check",
+        "--plant",
+        "model",
+        "--jobs",
+        "2",
+        "--junit",
+        junit.to_str().unwrap(),
+    ]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(
         stdout.lines().any(|l| l.ends_with("  ok"))
@@ -89,9 +98,7 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
         "class_8b",
         "iso11601_89a",
     ] {
-        for p in ["model", "physics"] {
-            want.push((format!("scenarios/{s}.toml"), p.to_string()));
-        }
+        want.push((format!("scenarios/{s}.toml"), "model".to_string()));
     }
     assert_eq!(names, want);
     assert!(cases.iter().all(|(_, _, f)| f.is_empty()), "{cases:?}");
@@ -99,7 +106,8 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
 
 #[test]
 fn a_2_percent_slower_chassis_fails_that_scenarios_timing_figures_and_bless_accepts_it() {
-    let (_dir, scenarios) = copy_of_scenarios(None);
+    // The changed scenario and one left alone, which must stay inside its bands.
+    let (_dir, scenarios) = copy_of_scenarios(Some(&["class_20a", "class_13a"]));
     let file = scenarios.join("class_20a.toml");
     let mut doc: toml_edit::DocumentMut = std::fs::read_to_string(&file).unwrap().parse().unwrap();
     let speed = doc["chassis"]["speed_mps"].as_float().unwrap();
@@ -137,7 +145,7 @@ fn a_2_percent_slower_chassis_fails_that_scenarios_timing_figures_and_bless_acce
         }
     }
     let cases = junit_testcases(&junit);
-    assert_eq!(cases.len(), 16);
+    assert_eq!(cases.len(), 4);
     for (class, name, failures) in &cases {
         if class.ends_with("class_20a.toml") {
             assert!(

@@ -9,6 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::{firetwin, python_check, repo_path};
+use rayon::prelude::*;
 
 /// The 20A scenario with `edit` applied, the URDF path made absolute.
 fn variant(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> PathBuf {
@@ -23,7 +24,7 @@ fn variant(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> PathBuf {
     path
 }
 
-fn appended(extra: &'static str) -> impl Fn(String) -> String {
+fn appended(extra: &'static str) -> impl Fn(String) -> String + Send + Sync {
     move |t| format!("{t}\n{extra}")
 }
 
@@ -54,7 +55,7 @@ fn assert_finite(v: &serde_json::Value, at: &str) {
 struct Case {
     name: &'static str,
     plant: &'static str,
-    edit: Box<dyn Fn(String) -> String>,
+    edit: Box<dyn Fn(String) -> String + Send + Sync>,
     verdict: &'static str,
     reason: &'static str,
     /// Report figures the fault must drive at least this far (the clean physics 20A run has
@@ -151,20 +152,28 @@ fn cases() -> Vec<Case> {
 #[test]
 fn each_fault_on_the_20a_run_gives_its_expected_verdict_and_no_nan() {
     let dir = tempfile::tempdir().unwrap();
+    let cases = cases();
+    // The missions are independent: one per core.
+    let runs: Vec<(PathBuf, std::process::Output)> = cases
+        .par_iter()
+        .map(|case| {
+            let scenario = variant(dir.path(), case.name, &case.edit);
+            let rrd = dir.path().join(format!("{}.rrd", case.name));
+            let out = firetwin(&[
+                "run",
+                scenario.to_str().unwrap(),
+                "--plant",
+                case.plant,
+                "--quiet",
+                "--json",
+                "--rrd",
+                rrd.to_str().unwrap(),
+            ]);
+            (rrd, out)
+        })
+        .collect();
     let mut wrong = Vec::new();
-    for case in cases() {
-        let scenario = variant(dir.path(), case.name, &case.edit);
-        let rrd = dir.path().join(format!("{}.rrd", case.name));
-        let out = firetwin(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--plant",
-            case.plant,
-            "--quiet",
-            "--json",
-            "--rrd",
-            rrd.to_str().unwrap(),
-        ]);
+    for (case, (_, out)) in cases.iter().zip(&runs) {
         let code = out.status.code();
         assert!(
             matches!(code, Some(0) | Some(1)),
@@ -198,7 +207,9 @@ fn each_fault_on_the_20a_run_gives_its_expected_verdict_and_no_nan() {
                 ));
             }
         }
-        python_check("tests/reference/check_finite.py", &[rrd.as_os_str()]);
     }
+    // One Python process for every recording (its start-up costs more than a file).
+    let rrds: Vec<&std::ffi::OsStr> = runs.iter().map(|(rrd, _)| rrd.as_os_str()).collect();
+    python_check("tests/reference/check_finite.py", &rrds);
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }

@@ -6,6 +6,7 @@ mod common;
 use std::path::PathBuf;
 
 use common::{firetwin, python_check, repo_path as repo};
+use rayon::prelude::*;
 
 #[test]
 fn every_shipped_scenario_records_a_verified_recording_that_matches_its_report() {
@@ -23,7 +24,8 @@ fn every_shipped_scenario_records_a_verified_recording_that_matches_its_report()
         .collect();
     scenarios.sort();
     assert!(!scenarios.is_empty());
-    for scenario in &scenarios {
+    // Each scenario's run and check are independent of the others': one per core.
+    scenarios.par_iter().for_each(|scenario| {
         let name = scenario.file_stem().unwrap().to_string_lossy().to_string();
         let rrd = dir.path().join(format!("{name}.rrd"));
         let report = dir.path().join(format!("{name}.json"));
@@ -48,7 +50,7 @@ fn every_shipped_scenario_records_a_verified_recording_that_matches_its_report()
             "tests/reference/check_recording.py",
             &[rrd.as_os_str(), report.as_os_str()],
         );
-    }
+    });
 }
 
 #[test]

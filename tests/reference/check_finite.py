@@ -2,7 +2,7 @@
 """Fails if any recorded number in a firetwin recording is NaN or infinite: every component of
 every entity, nested lists included (images are stored as RGB bytes and carry no floats).
 
-    python3 tests/reference/check_finite.py RUN.rrd
+    python3 tests/reference/check_finite.py RUN.rrd [MORE.rrd ...]
 """
 import math
 import sys
@@ -25,9 +25,9 @@ def bad(v):
     return None
 
 
-def main():
+def check(path):
     numbers = 0
-    for chunk in RrdReader(sys.argv[1]).stream():
+    for chunk in RrdReader(path).stream():
         batch = chunk.to_record_batch()
         for name in batch.schema.names:
             column = batch.column(name)
@@ -37,8 +37,14 @@ def main():
                 b = bad(v)
                 assert b is None, f"{chunk.entity_path} {name}: {b}"
                 numbers += 1
-    assert numbers > 0, "nothing recorded"
-    print(f"{numbers} recorded values, all finite")
+    assert numbers > 0, f"{path}: nothing recorded"
+    print(f"{path}: {numbers} recorded values, all finite")
+
+
+def main():
+    assert len(sys.argv) > 1, __doc__
+    for path in sys.argv[1:]:
+        check(path)
 
 
 if __name__ == "__main__":
