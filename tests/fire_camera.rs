@@ -392,3 +392,48 @@ fn windowed_frame_reads_what_every_ray_sees() {
         }
     }
 }
+
+/// Stage II's look shades every frame from one ray trace while the robot holds still
+/// (`ThermalCamera::trace` then `shade`): a frame shaded from a trace made before the fire
+/// changed reads the fire as it is now, as a fresh capture does: the same pixels bit for bit,
+/// noise and dropout included (cameras with the same seed), and hot where the cells caught fire
+/// after the trace was made.
+#[test]
+fn frames_shaded_from_one_trace_read_the_fire_as_it_is_now() {
+    let fire = TestFire::new(FireClass::A, 20).unwrap();
+    let pose = look_at(Point3::new(3.0, -2.5, 1.6), Point3::new(0.0, 0.0, 0.4));
+    let mut field = cold(&fire);
+    let mut traced = camera(1.0, 0.01, 7);
+    let mut fresh = camera(1.0, 0.01, 7);
+    let trace = traced.trace(&fire, &pose);
+    assert_eq!(trace.pose(), &pose);
+    // Bit for bit (a dropped-out pixel is NaN, which `==` never matches).
+    let differing = |a: &ThermalImage, b: &ThermalImage| {
+        assert_eq!((a.pose, a.temp_k.len()), (b.pose, b.temp_k.len()));
+        let bits = |img: &ThermalImage| -> Vec<(u32, u32)> {
+            img.temp_k
+                .iter()
+                .zip(&img.range_m)
+                .map(|(t, r)| (t.to_bits(), r.to_bits()))
+                .collect()
+        };
+        bits(a).iter().zip(bits(b)).filter(|(x, y)| *x != y).count()
+    };
+    let before = traced.shade(&trace, &fire, &field).unwrap();
+    assert_eq!(
+        differing(&before, &fresh.capture(&fire, &field, &pose).unwrap()),
+        0
+    );
+    for i in (0..fire.cells().len()).step_by(3) {
+        field.ignite(&fire, i).unwrap();
+    }
+    field.step(&fire, 2.0).unwrap();
+    let after = traced.shade(&trace, &fire, &field).unwrap();
+    assert_eq!(
+        differing(&after, &fresh.capture(&fire, &field, &pose).unwrap()),
+        0
+    );
+    let hot = |img: &ThermalImage| img.temp_k.iter().filter(|t| **t > 500.0).count();
+    assert_eq!(hot(&before), 0);
+    assert!(hot(&after) > 100, "{} hot pixels", hot(&after));
+}

@@ -241,7 +241,8 @@ impl ThermalCamera {
     }
 
     /// Renders one frame from `pose` (camera → world): one ray per pixel against the fire's
-    /// parts (BVH) and the ground, then noise and dropout.
+    /// parts (BVH) and the ground, then noise and dropout. The same as [`Self::trace`] then
+    /// [`Self::shade`].
     pub fn capture(
         &mut self,
         fire: &TestFire,
@@ -249,44 +250,88 @@ impl ThermalCamera {
         pose: &Isometry3<f64>,
     ) -> Result<ThermalImage, FireError> {
         field.check_fire(fire)?;
+        let trace = self.trace(fire, pose);
+        self.shade(&trace, fire, field)
+    }
+
+    /// What each pixel's ray meets from `pose`: the geometry of a frame, without the
+    /// temperatures. Frames taken from one pose (Stage II's look, while the robot holds) share
+    /// it and cast their rays once.
+    pub fn trace(&self, fire: &TestFire, pose: &Isometry3<f64>) -> RayTrace {
         let c = &self.config;
         let (w, h) = (c.width, c.height);
-        let ambient = field.model().ambient_k;
-        let mut img = ThermalImage {
+        let frame = ThermalImage {
             width: w,
             height: h,
             pose: *pose,
             focal_px: c.focal_px(),
             max_range_m: c.max_range_m,
-            ambient_k: ambient,
-            temp_k: Vec::with_capacity((w * h) as usize),
-            range_m: Vec::with_capacity((w * h) as usize),
+            ambient_k: 0.0,
+            temp_k: Vec::new(),
+            range_m: Vec::new(),
         };
         let origin = Point3::from(pose.translation.vector);
-        let puffing_hz = puffing_frequency_hz(fire);
-        let window = img.window_of(fire.parts_aabb());
+        let window = frame.window_of(fire.parts_aabb());
+        let mut pixels = Vec::with_capacity((w * h) as usize);
         for v in 0..h {
             for u in 0..w {
-                let (_, dir) = img.ray_world(u as f64 + 0.5, v as f64 + 0.5);
+                let (_, dir) = frame.ray_world(u as f64 + 0.5, v as f64 + 0.5);
                 // Outside the fire's window a ray can only meet the ground.
                 let hit = if window.contains(u, v) {
                     fire.cast_ray(&origin, &dir, c.max_range_m)
                 } else {
                     fire.cast_ground(&origin, &dir, c.max_range_m)
                 };
-                let (t, r) = match hit {
-                    Some(hit) => {
-                        let t = match hit.target {
-                            HitTarget::Cell(i) => apparent_temperature_k(field, i, puffing_hz),
-                            _ => ambient,
-                        };
-                        (t, hit.distance_m as f32)
-                    }
-                    None => (ambient, f32::INFINITY),
-                };
-                img.temp_k.push(t as f32);
-                img.range_m.push(r);
+                pixels.push(match hit {
+                    Some(hit) => PixelHit {
+                        cell: match hit.target {
+                            HitTarget::Cell(i) => Some(i as u32),
+                            _ => None,
+                        },
+                        range_m: hit.distance_m as f32,
+                    },
+                    None => PixelHit {
+                        cell: None,
+                        range_m: f32::INFINITY,
+                    },
+                });
             }
+        }
+        RayTrace {
+            pose: *pose,
+            pixels,
+        }
+    }
+
+    /// A frame from a [`RayTrace`] of `fire` (made by this camera): each pixel's apparent
+    /// temperature now, then noise and dropout.
+    pub fn shade(
+        &mut self,
+        trace: &RayTrace,
+        fire: &TestFire,
+        field: &FireField,
+    ) -> Result<ThermalImage, FireError> {
+        field.check_fire(fire)?;
+        let c = &self.config;
+        let ambient = field.model().ambient_k;
+        let puffing_hz = puffing_frequency_hz(fire);
+        let mut img = ThermalImage {
+            width: c.width,
+            height: c.height,
+            pose: trace.pose,
+            focal_px: c.focal_px(),
+            max_range_m: c.max_range_m,
+            ambient_k: ambient,
+            temp_k: Vec::with_capacity(trace.pixels.len()),
+            range_m: Vec::with_capacity(trace.pixels.len()),
+        };
+        for p in &trace.pixels {
+            let t = match p.cell {
+                Some(i) => apparent_temperature_k(field, i as usize, puffing_hz),
+                None => ambient,
+            };
+            img.temp_k.push(t as f32);
+            img.range_m.push(p.range_m);
         }
         if c.noise_std_k > 0.0 || c.dropout_prob > 0.0 {
             let (sigma, p) = (c.noise_std_k, c.dropout_prob);
@@ -303,6 +348,27 @@ impl ThermalCamera {
             }
         }
         Ok(img)
+    }
+}
+
+/// What one pixel's ray met: a burning surface's cell or not, and how far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PixelHit {
+    cell: Option<u32>,
+    range_m: f32,
+}
+
+/// The pixels' hits of one camera pose ([`ThermalCamera::trace`]), row-major from the top-left.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RayTrace {
+    pose: Isometry3<f64>,
+    pixels: Vec<PixelHit>,
+}
+
+impl RayTrace {
+    /// The camera pose (camera → world) the rays were cast from.
+    pub fn pose(&self) -> &Isometry3<f64> {
+        &self.pose
     }
 }
 

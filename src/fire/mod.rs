@@ -122,7 +122,7 @@ mod spray;
 pub use agent::{AgentEffect, AgentEffectPatch, AgentKind};
 pub use camera::{
     detect_flames, detect_flames_in_frames, CameraConfig, Connectivity, Flame, HotSpotOptions,
-    PixelWindow, ThermalCamera, ThermalImage,
+    PixelWindow, RayTrace, ThermalCamera, ThermalImage,
 };
 pub use field::{AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome};
 pub use library::{

@@ -235,6 +235,8 @@ impl<'a, P: Plant> Runner<'a, P> {
             q_hold: m.stage1_end_pose(),
             duration_s: opts.frame_interval_s,
         };
+        // The robot holds still between the frames: their rays are cast once.
+        let trace = self.camera.trace(&m.fire, &pose);
         let mut frames = Vec::new();
         for k in 0..opts.frames.max(1) {
             if k > 0 {
@@ -245,7 +247,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             }
             let image = self
                 .camera
-                .capture(&m.fire, &self.field, &pose)
+                .shade(&trace, &m.fire, &self.field)
                 .expect("camera on a validated fire");
             // Every frame of the look is shown; the flames with the last, once told apart.
             if k + 1 < opts.frames.max(1) {
