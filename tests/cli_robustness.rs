@@ -291,35 +291,27 @@ fn sweep_dirs(tmp: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-fn stop_a_sweep(sig: &str, code: i32) {
+/// Starts `firetwin ARGS --out DIR/NAME.json --out DIR/NAME.csv` with its own TMPDIR, sends
+/// it `sig` once its temporary directory exists, and checks it exits with `code` leaving
+/// neither its temporary directory nor an output file.
+fn stop_a_batch(args: &[&str], name: &str, sig: &str, code: i32) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tempfile::tempdir().unwrap();
-    // 40 model-only variants one at a time: several seconds.
     let mut child = firetwin_cmd()
         .env("TMPDIR", tmp.path())
-        .args([
-            "sweep",
-            repo_path("scenarios/class_20a.toml").to_str().unwrap(),
-            "--plant",
-            "model",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--set",
-            "chassis.speed_mps=0.80:0.90:40",
-            "--out",
-        ])
-        .arg(out.path().join("rows.json"))
+        .args(args)
         .arg("--out")
-        .arg(out.path().join("rows.csv"))
+        .arg(out.path().join(format!("{name}.json")))
+        .arg("--out")
+        .arg(out.path().join(format!("{name}.csv")))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    wait_for(&mut child, "the sweep's temporary directory", || {
+    wait_for(&mut child, "the run's temporary directory", || {
         !sweep_dirs(tmp.path()).is_empty()
     });
-    interrupt_mid_run(&mut child, Duration::from_millis(500), sig, code, "sweep");
+    interrupt_mid_run(&mut child, Duration::from_millis(500), sig, code, args[0]);
     assert!(
         sweep_dirs(tmp.path()).is_empty(),
         "left behind: {:?}",
@@ -330,6 +322,23 @@ fn stop_a_sweep(sig: &str, code: i32) {
         "left behind: {:?}",
         files_in(out.path())
     );
+}
+
+/// 40 model-only variants one at a time: several seconds.
+fn stop_a_sweep(sig: &str, code: i32) {
+    let scenario = repo_path("scenarios/class_20a.toml");
+    let args = [
+        "sweep",
+        scenario.to_str().unwrap(),
+        "--plant",
+        "model",
+        "--quiet",
+        "--jobs",
+        "1",
+        "--set",
+        "chassis.speed_mps=0.80:0.90:40",
+    ];
+    stop_a_batch(&args, "rows", sig, code);
 }
 
 #[test]
@@ -342,45 +351,21 @@ fn sigint_stops_a_sweep_and_removes_its_files() {
     stop_a_sweep("INT", 130);
 }
 
+/// Both ladders on the model-only plant one rung at a time: several seconds.
 fn stop_a_rate(sig: &str, code: i32) {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tempfile::tempdir().unwrap();
-    // Both ladders on the model-only plant one rung at a time: several seconds.
-    let mut child = firetwin_cmd()
-        .env("TMPDIR", tmp.path())
-        .args([
-            "rate",
-            repo_path("scenarios/class_20a.toml").to_str().unwrap(),
-            "--class",
-            "both",
-            "--plant",
-            "model",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--out",
-        ])
-        .arg(out.path().join("ladder.json"))
-        .arg("--out")
-        .arg(out.path().join("ladder.csv"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for(&mut child, "the ladder's temporary directory", || {
-        !sweep_dirs(tmp.path()).is_empty()
-    });
-    interrupt_mid_run(&mut child, Duration::from_millis(500), sig, code, "rate");
-    assert!(
-        sweep_dirs(tmp.path()).is_empty(),
-        "left behind: {:?}",
-        sweep_dirs(tmp.path())
-    );
-    assert!(
-        files_in(out.path()).is_empty(),
-        "left behind: {:?}",
-        files_in(out.path())
-    );
+    let scenario = repo_path("scenarios/class_20a.toml");
+    let args = [
+        "rate",
+        scenario.to_str().unwrap(),
+        "--class",
+        "both",
+        "--plant",
+        "model",
+        "--quiet",
+        "--jobs",
+        "1",
+    ];
+    stop_a_batch(&args, "ladder", sig, code);
 }
 
 #[test]
