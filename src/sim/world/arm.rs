@@ -44,15 +44,23 @@ pub(super) fn add(
     robot: &RobotLayout,
     chassis: RigidBodyHandle,
 ) -> Result<ArmHandles, SimError> {
-    let (bodies, joints, axes) = add_links(sets, robot, chassis)?;
-    let (pitch_axis, loop_joint) = add_parallelogram(sets, robot.model, &bodies, &axes);
+    let chain = add_links(sets, robot, chassis)?;
+    let (pitch_axis, loop_joint) = add_parallelogram(sets, robot.model, &chain.bodies, &chain.axes);
     Ok(ArmHandles {
-        bodies,
-        joints,
-        axes,
+        bodies: chain.bodies,
+        joints: chain.joints,
+        axes: chain.axes,
         pitch_axis,
         loop_joint,
     })
+}
+
+/// The arm's serial chain as Rapier holds it, in [`ARM_JOINTS`] order.
+struct SerialChain {
+    bodies: [RigidBodyHandle; 5],
+    joints: [MultibodyJointHandle; 5],
+    /// Each joint's axis in its child link's frame.
+    axes: [Vector3<f64>; 5],
 }
 
 /// The serial chain: each arm body with its colliders, then its revolute joint to its parent
@@ -61,14 +69,7 @@ fn add_links(
     sets: &mut Sets,
     robot: &RobotLayout,
     chassis: RigidBodyHandle,
-) -> Result<
-    (
-        [RigidBodyHandle; 5],
-        [MultibodyJointHandle; 5],
-        [Vector3<f64>; 5],
-    ),
-    SimError,
-> {
+) -> Result<SerialChain, SimError> {
     let model = robot.model;
     let mut handles = Vec::with_capacity(5);
     let mut joints = Vec::with_capacity(5);
@@ -126,11 +127,11 @@ fn add_links(
         handles.push(body);
         joints.push(handle);
     }
-    Ok((
-        handles.try_into().expect("five arm bodies"),
-        joints.try_into().expect("five arm joints"),
+    Ok(SerialChain {
+        bodies: handles.try_into().expect("five arm bodies"),
+        joints: joints.try_into().expect("five arm joints"),
         axes,
-    ))
+    })
 }
 
 /// The parallelogram's rods, which a serial chain cannot hold: link_4 keeps the turret's
