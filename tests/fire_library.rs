@@ -260,12 +260,12 @@ fn footprint_signed_distance() {
         half_x: 1.0,
         half_y: 0.25,
     };
-    assert!((r.signed_distance(2.0, 0.0) - 1.0).abs() < 1e-12);
-    assert!((r.signed_distance(0.0, 0.0) + 0.25).abs() < 1e-12);
-    assert!((r.signed_distance(4.0, 4.25) - 5.0).abs() < 1e-12);
-    assert!(r.contains(1.0, 0.25) && !r.contains(1.0, 0.26));
+    assert!((r.signed_distance([2.0, 0.0]) - 1.0).abs() < 1e-12);
+    assert!((r.signed_distance([0.0, 0.0]) + 0.25).abs() < 1e-12);
+    assert!((r.signed_distance([4.0, 4.25]) - 5.0).abs() < 1e-12);
+    assert!(r.contains([1.0, 0.25]) && !r.contains([1.0, 0.26]));
     let c = Footprint::Circle { radius: 1.5 };
-    assert!((c.signed_distance(3.0, 4.0) - 3.5).abs() < 1e-12);
+    assert!((c.signed_distance([3.0, 4.0]) - 3.5).abs() < 1e-12);
 }
 
 #[test]

@@ -415,6 +415,6 @@ fn configs_reject_unknown_keys_and_bad_values() {
     };
     let err = bad.validate().unwrap_err();
     assert!(err.to_string().contains("chassis.speed_mps"), "{err}");
-    let err = Footprint::Circle { radius: 0.0 }.validate().unwrap_err();
+    let err = firetwin::plan::footprint::check(&Footprint::Circle { radius: 0.0 }).unwrap_err();
     assert!(err.to_string().contains("footprint.radius"), "{err}");
 }

@@ -230,7 +230,12 @@ impl ChassisSmcGains {
     }
 }
 
-/// Measured chassis state: pose of the chassis origin and its forward speed and yaw rate.
+/// Measured chassis state: pose of the chassis origin and its forward speed and yaw rate, as
+/// both plants report it and the chassis SMC's errors (Eq. 8) read it.
+///
+/// First order only; [`crate::plan::ChassisMotion`] is the motion to second order (with the
+/// accelerations and the sideways drift) that the joint reference's IK derivatives need, built
+/// from this state where the arm compensates the measured chassis.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct ChassisState {
     pub x: f64,

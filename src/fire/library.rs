@@ -104,44 +104,6 @@ pub fn rating_source(class: FireClass, rating: u32) -> Result<RatingSource, Fire
     })
 }
 
-/// Outline of the test fire in the ground (x-y) plane, centred on the origin, for planning the
-/// chassis path. Includes the stand or the tray wall.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum Footprint {
-    /// Axis-aligned rectangle (class A crib: long axis along x).
-    Rectangle {
-        /// Half length along x (m).
-        half_x: f64,
-        /// Half width along y (m).
-        half_y: f64,
-    },
-    /// Circle (class B tray, outer wall).
-    Circle {
-        /// Outer radius (m).
-        radius: f64,
-    },
-}
-
-impl Footprint {
-    /// Signed distance (m) from the outline to the point (x, y): negative inside.
-    pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
-        match *self {
-            Footprint::Rectangle { half_x, half_y } => {
-                let dx = x.abs() - half_x;
-                let dy = y.abs() - half_y;
-                let outside = (dx.max(0.0).powi(2) + dy.max(0.0).powi(2)).sqrt();
-                outside + dx.max(dy).min(0.0)
-            }
-            Footprint::Circle { radius } => x.hypot(y) - radius,
-        }
-    }
-
-    /// Whether (x, y) is inside or on the outline.
-    pub fn contains(&self, x: f64, y: f64) -> bool {
-        self.signed_distance(x, y) <= 0.0
-    }
-}
-
 /// One stick of a crib, as an axis-aligned box in world coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stick {

@@ -114,6 +114,7 @@ macro_rules! calibration {
 mod agent;
 mod camera;
 mod field;
+mod footprint;
 mod library;
 mod model;
 mod scene;
@@ -125,9 +126,10 @@ pub use camera::{
     PixelWindow, ThermalCamera, ThermalImage,
 };
 pub use field::{AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome};
+pub use footprint::Footprint;
 pub use library::{
-    rating_source, valid_ratings, CribGeometry, Footprint, Part, PartKind, RatingSource, Stick,
-    SurfaceKind, TrayGeometry, CLASS_A_RATINGS, CLASS_B_RATINGS,
+    rating_source, valid_ratings, CribGeometry, Part, PartKind, RatingSource, Stick, SurfaceKind,
+    TrayGeometry, CLASS_A_RATINGS, CLASS_B_RATINGS,
 };
 pub use model::{FireModel, FireModelPatch, CLASS_A_CALIBRATION, CLASS_B_CALIBRATION, HOLD_S};
 pub use scene::{BurningSurface, Cell, HitTarget, RayHit, TestFire, DEFAULT_CELL_SIZE_M};

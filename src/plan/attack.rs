@@ -44,7 +44,7 @@ impl AttackPlan {
         match fire.class() {
             FireClass::A => Ok(AttackPlan::Lap(Stage1Plan::new(
                 model,
-                &fire.footprint().into(),
+                &fire.footprint(),
                 config,
             )?)),
             FireClass::B => Ok(AttackPlan::Tray(TrayPlan::new(

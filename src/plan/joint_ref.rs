@@ -31,8 +31,14 @@ use nalgebra::{Matrix2, Vector2, Vector3, Vector4};
 
 use crate::robot::{IkError, RobotModel};
 
-/// Planar rigid-body motion of the chassis (a [`super::ChassisReference`] or a measured
-/// state with the commanded accelerations).
+/// Planar rigid-body motion of the chassis to second order, as the exact derivatives of the
+/// IK need it: a [`super::ChassisReference`], or a measured state with the commanded
+/// accelerations.
+///
+/// Not `control::ChassisState`, the measured state the chassis SMC and both plants report:
+/// that is first order (pose, forward speed, yaw rate); this adds the accelerations v̇, ẇ and
+/// the sideways drift `v_lat` that move frame {0} under the nozzle. It lives in the plan,
+/// below the controllers, because the plan's joint reference is computed from it.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct ChassisMotion {
     pub x: f64,

@@ -3,7 +3,7 @@
 //!
 //! | module | owns |
 //! |---|---|
-//! | [`footprint`] | the fire's ground footprint (rectangle or circle) |
+//! | [`footprint`] | the fire's ground footprint (the fire module's [`Footprint`]) and the check that trajectory II can go round it |
 //! | [`path`] | the closed anticlockwise path at a standoff: straights, arcs, curvature transitions, A1…A8 |
 //! | [`profile`] | the time law along it (sin² ramps, cruise) |
 //! | [`chassis`] | trajectory II in time: X_R, Y_R, φ_R, v_R, w_R, v̇_R, ẇ_R |

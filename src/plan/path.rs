@@ -197,7 +197,7 @@ impl ChassisPath {
     /// The path around `footprint` at `standoff` (m) with curvature transitions of length
     /// `transition` (m; 0 gives the pure offset curve with its curvature steps).
     pub fn new(footprint: &Footprint, standoff: f64, transition: f64) -> Result<Self, PlanError> {
-        footprint.validate()?;
+        super::footprint::check(footprint)?;
         if !(standoff > 0.0 && standoff.is_finite()) {
             return Err(PlanError::Invalid {
                 field: "standoff_m",
