@@ -428,8 +428,8 @@ impl Rate {
             inputs_fnv1a: base.inputs_fnv1a.clone(),
             plant,
             agent: ex.agent,
-            charge_kg: ex.charge_kg.0,
-            discharge_time_s: ex.discharge_time_s.0,
+            charge_kg: ex.charge_kg.get(),
+            discharge_time_s: ex.discharge_time_s.get(),
             classes,
         };
         Ok(Self {

@@ -155,9 +155,9 @@ impl Peaks {
         ];
         let mut peaks = Self {
             chassis_speed_mps: 0.0,
-            chassis_speed_limit_mps: mission.scenario.chassis.speed_mps.0,
+            chassis_speed_limit_mps: mission.scenario.chassis.speed_mps.get(),
             nozzle_pass_speed_mps: 0.0,
-            nozzle_speed_limit_mps: mission.scenario.arm.nozzle_speed_mps.0,
+            nozzle_speed_limit_mps: mission.scenario.arm.nozzle_speed_mps.get(),
             nozzle_speed_mps: 0.0,
             joint_rate_rps: [0.0; 4],
             joint_rate_limit_rps: mission.model.limits.qd_max,
@@ -256,7 +256,7 @@ impl Report {
         let s = &mission.scenario;
         let o = outcome;
         let metrics = &o.stage1_metrics;
-        let charge = s.extinguisher.charge_kg.0;
+        let charge = s.extinguisher.charge_kg.get();
         let (verdict, reason) = verdict(o);
         let stage1 = metrics.timing_s.stage1_s;
         let t_k5_actual = o.t_k1 + stage1;
@@ -283,7 +283,7 @@ impl Report {
                 stage1,
                 stage2,
                 total: stage1 + stage2,
-                discharge: s.extinguisher.discharge_time_s.0,
+                discharge: s.extinguisher.discharge_time_s.get(),
                 edges: (0..mission.stage1.edges())
                     .map(|i| Edge {
                         duration: metrics.timing_s.edge_s[i],

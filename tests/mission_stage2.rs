@@ -29,7 +29,7 @@ fn stops_aim_at_their_flames_in_one_anticlockwise_pass() {
     let m = mission();
     let path = m.stage1.path();
     let sp = &m.scenario.spray;
-    let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+    let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
     // One flame on each face of the 2 m × 0.5 m crib, at mid-height, and one on the top.
     let flames = [
         Point3::new(0.4, -0.25, 0.55),
@@ -39,7 +39,14 @@ fn stops_aim_at_their_flames_in_one_anticlockwise_pass() {
         Point3::new(0.0, 0.0, 0.81),
     ];
     let s_now = path.a_point(1).s + 0.3;
-    let (stops, missed) = plan_stops(&m.model, path, &flames, s_now, sp.aim_distance_m, max_miss);
+    let (stops, missed) = plan_stops(
+        &m.model,
+        path,
+        &flames,
+        s_now,
+        sp.aim_distance_m.get(),
+        max_miss,
+    );
     assert!(missed.is_empty(), "{missed:?}");
     assert_eq!(stops.len(), flames.len());
     let mut last = s_now;
@@ -66,12 +73,19 @@ fn a_flame_in_reach_from_here_is_sprayed_from_here_not_a_lap_later() {
     let m = mission();
     let path = m.stage1.path();
     let sp = &m.scenario.spray;
-    let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+    let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
     // Where Stage II starts in the 20A run: just past A1 on the −y side. A flame on the −x end
     // face is nearest side 4, which the anticlockwise pass meets last.
     let s_now = path.a_point(1).s + 0.2;
     let flame = Point3::new(-1.0, -0.15, 0.6);
-    let (stops, missed) = plan_stops(&m.model, path, &[flame], s_now, sp.aim_distance_m, max_miss);
+    let (stops, missed) = plan_stops(
+        &m.model,
+        path,
+        &[flame],
+        s_now,
+        sp.aim_distance_m.get(),
+        max_miss,
+    );
     assert!(missed.is_empty());
     let stop = &stops[0];
     assert_eq!(stop.group, (7, 8), "nearest A-segment: side 4");
@@ -89,9 +103,16 @@ fn a_flame_far_from_the_path_is_reported_unreachable() {
     let m = mission();
     let path = m.stage1.path();
     let sp = &m.scenario.spray;
-    let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+    let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
     let far = Point3::new(8.0, 8.0, 0.5);
-    let (stops, missed) = plan_stops(&m.model, path, &[far], 0.0, sp.aim_distance_m, max_miss);
+    let (stops, missed) = plan_stops(
+        &m.model,
+        path,
+        &[far],
+        0.0,
+        sp.aim_distance_m.get(),
+        max_miss,
+    );
     assert!(stops.is_empty());
     assert_eq!(missed.len(), 1);
 }

@@ -12,7 +12,7 @@ fn the_shipped_20a_scenario_parses() {
     let path = repo_path("scenarios/class_20a.toml");
     let s = Scenario::load(&path).unwrap();
     assert_eq!(*s.fire.rating.get_ref(), 20);
-    assert_eq!(s.extinguisher.discharge_time_s.0, 15.0);
+    assert_eq!(s.extinguisher.discharge_time_s.get(), 15.0);
     assert!(s.urdf_path(&path).ends_with("urdf/fire_manipulator.urdf"));
 }
 
@@ -138,4 +138,17 @@ fn two_keys_for_one_setting_must_agree() {
     ] {
         Scenario::from_text(&path, &with(agreeing)).unwrap_or_else(|e| panic!("{agreeing}: {e}"));
     }
+}
+
+#[test]
+fn positive_and_non_negative_are_made_only_from_checked_values() {
+    use firetwin::scenario::{NonNegative, Positive};
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(Positive::new(bad), None, "{bad}");
+    }
+    assert_eq!(Positive::new(1e-300).map(Positive::get), Some(1e-300));
+    for bad in [-1e-300, f64::NAN, f64::INFINITY] {
+        assert_eq!(NonNegative::new(bad), None, "{bad}");
+    }
+    assert_eq!(NonNegative::new(0.0).map(NonNegative::get), Some(0.0));
 }

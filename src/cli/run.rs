@@ -94,7 +94,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let path = scenario_path(args.scenario.as_deref())?;
     let mission = Mission::prepare(&path)?;
     let bar = (!args.quiet).then(|| {
-        let bar = ProgressBar::new((mission.scenario.time.max_sim_s * 1000.0) as u64);
+        let bar = ProgressBar::new((mission.scenario.time.max_sim_s.get() * 1000.0) as u64);
         bar.set_style(
             ProgressStyle::with_template("{elapsed_precise} sim {pos:>6} ms {wide_msg}")
                 .expect("a valid template"),

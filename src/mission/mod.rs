@@ -152,14 +152,14 @@ impl Mission {
         // `chassis.path.speed_mps` and `arm.pass.speed_mps`, if set, agree with the speeds
         // used here (`Scenario::parse`, `SAME_SETTING`).
         let mut chassis_path = scenario.chassis.path;
-        chassis_path.speed_mps = scenario.chassis.speed_mps.0;
+        chassis_path.speed_mps = scenario.chassis.speed_mps.get();
         let mut pass = scenario.arm.pass;
-        pass.speed_mps = scenario.arm.nozzle_speed_mps.0;
+        pass.speed_mps = scenario.arm.nozzle_speed_mps.get();
         let stage_config = Stage1Config {
             chassis: chassis_path,
             pass,
             layout: scenario.stage1,
-            payload_kg: scenario.robot.payload_kg.0,
+            payload_kg: scenario.robot.payload_kg.get(),
             gravity_mps2: scenario.gravity_mps2,
             ..defaults
         };
@@ -169,14 +169,14 @@ impl Mission {
         };
         let cone = Cone {
             half_angle_rad: sp.half_angle_deg.to_radians(),
-            range_m: sp.range_m,
+            range_m: sp.range_m.get(),
         };
         let (stage1, top_spray) = match AttackPlan::for_fire(
             &model,
             &fire,
             &stage_config,
             &cone,
-            scenario.extinguisher.discharge_time_s.0,
+            scenario.extinguisher.discharge_time_s.get(),
         )
         .map_err(plan_err)?
         {
@@ -187,7 +187,7 @@ impl Mission {
             tray => (tray, None),
         };
         let flow_kg_s =
-            scenario.extinguisher.charge_kg.0 / scenario.extinguisher.discharge_time_s.0;
+            scenario.extinguisher.charge_kg.get() / scenario.extinguisher.discharge_time_s.get();
         Ok(Self {
             scenario_path: file.to_path_buf(),
             model,
@@ -216,14 +216,14 @@ impl Mission {
         // ramp's length after K5. On a long crib that may be too far from the middle for the
         // arm: the chassis then runs on along side 1 (towards the middle) until it can.
         let centre_top = Point3::new(0.0, 0.0, fire.top_z());
-        let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+        let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
         let aim_from = |plan: &Stage1Plan| {
             let end = plan.chassis_reference(plan.duration());
             aim_at(
                 model,
                 &ChassisMotion::from(&end),
                 &centre_top,
-                sp.aim_distance_m,
+                sp.aim_distance_m.get(),
                 max_miss,
             )
             .map(|aim| (end, aim))
@@ -254,7 +254,7 @@ impl Mission {
         let (stage1, q_from, blend_s) = match stage1.config.layout.plan {
             PlanKind::Paper => {
                 let q_carry = stage1.q_carry;
-                (stage1, q_carry, sp.blend_s)
+                (stage1, q_carry, sp.blend_s.get())
             }
             PlanKind::Fast => {
                 let plan =
@@ -274,7 +274,7 @@ impl Mission {
             q_from,
             top.q,
             blend_s,
-            sp.top_spray_s,
+            sp.top_spray_s.get(),
         )
         .arriving(stage1.chassis.clone(), stage1.k[4].t)
         .without_return();
@@ -298,7 +298,7 @@ impl Mission {
             DisturbanceSignal::new(
                 &self.scenario.disturbances,
                 self.scenario.seed,
-                self.scenario.time.max_sim_s + 1.0,
+                self.scenario.time.max_sim_s.get() + 1.0,
             ),
             Some(
                 self.model

@@ -66,9 +66,9 @@ impl<'a, P: Plant> Runner<'a, P> {
             steps: 0,
             t: 0.0,
             extinguisher: Extinguisher::new(
-                m.scenario.extinguisher.charge_kg.0,
+                m.scenario.extinguisher.charge_kg.get(),
                 m.flow_kg_s,
-                m.scenario.extinguisher.valve_delay_s.0,
+                m.scenario.extinguisher.valve_delay_s.get(),
                 m.scenario.extinguisher.valve,
             ),
             samples: Vec::new(),
@@ -87,7 +87,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         // same step (an empty one runs none).
         let segment_number = self.steps;
         for k in 0..n {
-            if self.t >= self.m.scenario.time.max_sim_s {
+            if self.t >= self.m.scenario.time.max_sim_s.get() {
                 self.ending = Some(Ending::TimeLimit);
                 return false;
             }
@@ -181,7 +181,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             origin,
             axis: nalgebra::Unit::new_normalize(axis),
             half_angle_rad: sp.half_angle_deg.to_radians(),
-            range_m: sp.range_m,
+            range_m: sp.range_m.get(),
             flow_kg_s: self.extinguisher.flow_kg_s(),
         };
         self.extinguisher.sprayed(spray, open);
@@ -302,7 +302,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             hot_spots_stage2 = hot_spots;
             alive = self.ending.is_none();
             let sp = &m.scenario.spray;
-            let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
+            let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
             let points: Vec<Point3<f64>> = flames
                 .iter()
                 .take(m.scenario.stage2.max_flames)
@@ -313,7 +313,7 @@ impl<'a, P: Plant> Runner<'a, P> {
                 m.stage1.path(),
                 &points,
                 self.last_reference.s,
-                sp.aim_distance_m,
+                sp.aim_distance_m.get(),
                 max_miss,
             );
             unreachable = missed.len();
@@ -360,8 +360,8 @@ impl<'a, P: Plant> Runner<'a, P> {
                     stop.flame,
                     q_arm,
                     stop.aim.q,
-                    sp.blend_s,
-                    m.scenario.stage2.dwell_s,
+                    sp.blend_s.get(),
+                    m.scenario.stage2.dwell_s.get(),
                 )
                 .without_return();
                 q_arm = stop.aim.q;

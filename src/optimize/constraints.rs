@@ -155,7 +155,7 @@ impl MissionFigures {
         let dt = mission.scenario.time.control_period_s;
         let half = ((WINDOW_S / 2.0 / dt).round() as usize).max(1);
         let tip_every = ((TIP_STEP_S / dt).round() as usize).max(1);
-        let mass = MassModel::new(model, mission.scenario.robot.payload_kg.0);
+        let mass = MassModel::new(model, mission.scenario.robot.payload_kg.get());
         let mut rate_ratio: f64 = 0.0;
         let mut effort_ratio: f64 = 0.0;
         let mut tip = f64::INFINITY;

@@ -21,39 +21,54 @@ pub use faults::Faults;
 pub use record::RecordRates;
 pub use validate::{ValidParts, ValidScenario};
 
-/// A number that must be finite and > 0.
+/// A number that is finite and > 0: made only by reading a scenario or by [`Positive::new`],
+/// so a layer that takes one never checks it again.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize)]
 #[serde(transparent)]
-pub struct Positive(pub f64);
+pub struct Positive(f64);
 
-/// A number that must be finite and ≥ 0.
+/// A number that is finite and ≥ 0, made as a [`Positive`] is.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize)]
 #[serde(transparent)]
-pub struct NonNegative(pub f64);
+pub struct NonNegative(f64);
+
+impl Positive {
+    /// `v` if it is finite and > 0.
+    pub fn new(v: f64) -> Option<Self> {
+        (v.is_finite() && v > 0.0).then_some(Self(v))
+    }
+
+    pub const fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl NonNegative {
+    /// `v` if it is finite and ≥ 0.
+    pub fn new(v: f64) -> Option<Self> {
+        (v.is_finite() && v >= 0.0).then_some(Self(v))
+    }
+
+    pub const fn get(self) -> f64 {
+        self.0
+    }
+}
 
 impl<'de> Deserialize<'de> for Positive {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = f64::deserialize(d)?;
-        if v.is_finite() && v > 0.0 {
-            Ok(Self(v))
-        } else {
-            Err(serde::de::Error::custom(format!(
-                "must be a finite number > 0, found {v}"
-            )))
-        }
+        Self::new(v).ok_or_else(|| {
+            serde::de::Error::custom(format!("must be a finite number > 0, found {v}"))
+        })
     }
 }
 
 impl<'de> Deserialize<'de> for NonNegative {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = f64::deserialize(d)?;
-        if v.is_finite() && v >= 0.0 {
-            Ok(Self(v))
-        } else {
-            Err(serde::de::Error::custom(format!(
-                "must be a finite number ≥ 0, found {v}"
-            )))
-        }
+        Self::new(v).ok_or_else(|| {
+            serde::de::Error::custom(format!("must be a finite number ≥ 0, found {v}"))
+        })
     }
 }
 
@@ -167,24 +182,25 @@ pub struct ArmSpec {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SprayConfig {
+    /// In (0, 90) degrees.
     pub half_angle_deg: f64,
-    pub range_m: f64,
+    pub range_m: Positive,
     /// Distance from the nozzle to an aimed-at point (top spray, Stage II flames).
-    pub aim_distance_m: f64,
+    pub aim_distance_m: Positive,
     /// Top spray at K5 ("point A"): how long the valve stays open on the crib top.
-    pub top_spray_s: f64,
+    pub top_spray_s: NonNegative,
     /// Joint-space blends into and out of an aimed pose.
-    pub blend_s: f64,
+    pub blend_s: Positive,
 }
 
 impl Default for SprayConfig {
     fn default() -> Self {
         Self {
             half_angle_deg: 15.0,
-            range_m: 5.0,
-            aim_distance_m: 0.8,
-            top_spray_s: 1.0,
-            blend_s: 0.8,
+            range_m: Positive(5.0),
+            aim_distance_m: Positive(0.8),
+            top_spray_s: NonNegative(1.0),
+            blend_s: Positive(0.8),
         }
     }
 }
@@ -194,7 +210,7 @@ impl Default for SprayConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct Stage2Config {
     /// Valve-open time on each flame F_i.
-    pub dwell_s: f64,
+    pub dwell_s: NonNegative,
     /// At most this many flames are attacked (the rest count as remaining).
     pub max_flames: usize,
     #[serde(rename = "detect")]
@@ -204,7 +220,7 @@ pub struct Stage2Config {
 impl Default for Stage2Config {
     fn default() -> Self {
         Self {
-            dwell_s: 0.6,
+            dwell_s: NonNegative(0.6),
             max_flames: 8,
             // 350 K (HotSpotOptions' default): flames knocked down by agent read cooler than
             // a full flame, so a threshold near 1000 K would miss them; glowing char above it
@@ -222,8 +238,8 @@ pub struct TimeConfig {
     /// The fire field is updated (and the spray deposited) this often; a multiple of the
     /// control period.
     pub fire_period_s: f64,
-    /// Hard stop of the mission's simulated time.
-    pub max_sim_s: f64,
+    /// Hard stop of the mission's simulated time; at most [`validate::MAX_SIM_S`].
+    pub max_sim_s: Positive,
     /// Re-ignition hold after the end; default the fire model's (EN 3: 180 s for class A).
     pub hold_s: Option<f64>,
 }
@@ -233,7 +249,7 @@ impl Default for TimeConfig {
         Self {
             control_period_s: 0.001,
             fire_period_s: 0.01,
-            max_sim_s: 120.0,
+            max_sim_s: Positive(120.0),
             hold_s: None,
         }
     }

@@ -194,7 +194,7 @@ impl Scenario {
         }
         // An hour is far beyond any extinguisher's discharge; the bound keeps the buffers
         // sized by it (the disturbance signal) finite.
-        if !(t.max_sim_s > 0.0 && t.max_sim_s <= MAX_SIM_S) {
+        if t.max_sim_s.get() > MAX_SIM_S {
             return Err(invalid(
                 file,
                 format!("time.max_sim_s: must be in (0, {MAX_SIM_S}] s"),
@@ -226,24 +226,6 @@ impl Scenario {
         if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
             return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));
         }
-        for (key, v) in [
-            ("spray.range_m", sp.range_m),
-            ("spray.aim_distance_m", sp.aim_distance_m),
-            ("spray.blend_s", sp.blend_s),
-        ] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(invalid(file, format!("{key}: must be a finite number > 0")));
-            }
-        }
-        if !(sp.top_spray_s >= 0.0 && sp.top_spray_s.is_finite()) {
-            return Err(invalid(
-                file,
-                "spray.top_spray_s: must be a finite time ≥ 0 s",
-            ));
-        }
-        if !(scenario.stage2.dwell_s >= 0.0 && scenario.stage2.dwell_s.is_finite()) {
-            return Err(invalid(file, "stage2.dwell_s: must be a finite time ≥ 0 s"));
-        }
         let det = &scenario.stage2.detection;
         if !(1..=20).contains(&det.frames) {
             return Err(invalid(file, "stage2.detect.frames: must be in 1..=20"));
@@ -270,7 +252,7 @@ impl Scenario {
             control_period_s: t.control_period_s,
             arm_smc: scenario.arm.smc,
             chassis_smc: scenario.chassis.smc,
-            payload_kg: scenario.robot.payload_kg.0,
+            payload_kg: scenario.robot.payload_kg.get(),
             gravity_mps2: scenario.gravity_mps2,
             ..LoopConfig::default()
         };

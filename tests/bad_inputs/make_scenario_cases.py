@@ -104,8 +104,12 @@ case("nan_speed.toml", edit("speed_mps = 0.88", "speed_mps = nan"),
      "must be a finite number > 0, found NaN", at="speed_mps = |nan", field="chassis.speed_mps")
 case("inf_nozzle_speed.toml", edit("nozzle_speed_mps = 1.4", "nozzle_speed_mps = inf"),
      "must be a finite number > 0, found inf", at="nozzle_speed_mps = |inf", field="arm.nozzle_speed_mps")
-case("nan_spray_range.toml", append("[spray]\nrange_m = nan\n"), "must be a finite number > 0",
-     at="range_m = nan", field="spray.range_m")
+case("nan_spray_range.toml", append("[spray]\nrange_m = nan\n"),
+     "must be a finite number > 0, found NaN", at="range_m = |nan", field="spray.range_m")
+case("negative_stage2_dwell.toml", append("[stage2]\ndwell_s = -0.5\n"),
+     "must be a finite number ≥ 0, found -0.5", at="dwell_s = |-0.5", field="stage2.dwell_s")
+case("zero_spray_blend.toml", append("[spray]\nblend_s = 0.0\n"),
+     "must be a finite number > 0, found 0", at="blend_s = |0.0", field="spray.blend_s")
 case("negative_payload.toml", edit("payload_kg = 1.5", "payload_kg = -1.5"),
      "must be a finite number ≥ 0, found -1.5", at="payload_kg = |-1.5", field="robot.payload_kg")
 case("negative_seed.toml", edit("seed = 20", "seed = -1"),
