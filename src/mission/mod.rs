@@ -12,6 +12,7 @@
 pub mod aim;
 pub mod extinguisher;
 pub mod faults;
+pub mod look;
 pub mod observer;
 pub mod outcome;
 pub mod physics;
@@ -328,6 +329,18 @@ impl Mission {
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), chassis.phi),
         );
         Some(chassis_pose * mount)
+    }
+
+    /// Stage II's candidate look stations after the first look from arc length `s_first`
+    /// (see [`look::LookStations`]): none after a lap.
+    pub fn look_stations(&self, s_first: f64) -> look::LookStations {
+        look::LookStations::new(
+            &self.stage1,
+            &self.fire,
+            &self.scenario.camera,
+            |c| self.camera_pose(c),
+            s_first,
+        )
     }
 
     /// Runs the whole mission on `plant` (which must start at Home) with the controllers set

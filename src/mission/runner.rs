@@ -1,7 +1,7 @@
 //! One run of a prepared mission on a plant: the control periods of each segment, the
 //! valve, the fire's updates, the camera's looks, Stage II's stops, and the outcome.
 
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector4};
 
 use crate::control_loop::{
     ControlMetrics, Controllers, Lookahead, LoopConfig, Plant, RunLog, Sample, Sensed,
@@ -12,11 +12,13 @@ use crate::plan::{ChassisMotion, ChassisReference};
 use super::aim::nozzle_world;
 use super::extinguisher::Extinguisher;
 use super::faults;
+use super::look::LookStations;
 use super::observer::{Observer, StepView};
 use super::outcome::{count_by_surface, Ending, Outcome, SurfaceTally};
 use super::stage2::plan_stops;
 use super::timeline::{AimedSpray, Drive, Hold, Segment, Stage};
 use super::Mission;
+use crate::scenario::ValveMode;
 
 /// The mutable state of one run.
 pub(super) struct Runner<'a, P: Plant> {
@@ -221,10 +223,10 @@ impl<'a, P: Plant> Runner<'a, P> {
     }
 
     /// Stage II's look: frames from where the chassis stopped, `detection.frames` of them
-    /// `frame_interval_s` apart while the robot holds still, and the flames among their hot
+    /// `frame_interval_s` apart while the robot holds still (the arm at `q_hold`), and the flames among their hot
     /// spots (what flickers; see [`detect_flames_in_frames`]). Also returns how many hot
     /// spots the first frame's temperature alone shows (flames and glowing char).
-    fn look_for_flames(&mut self) -> (Vec<Flame>, usize) {
+    fn look_for_flames(&mut self, q_hold: Vector4<f64>) -> (Vec<Flame>, usize) {
         let m = self.m;
         let opts = m.scenario.stage2.detection;
         let Some(pose) = m.camera_pose(&self.chassis_motion()) else {
@@ -232,7 +234,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         };
         let hold = Hold {
             chassis: self.last_reference,
-            q_hold: m.stage1_end_pose(),
+            q_hold,
             duration_s: opts.frame_interval_s,
         };
         let mut frames = Vec::new();
@@ -258,6 +260,40 @@ impl<'a, P: Plant> Runner<'a, P> {
         let last = frames.last().expect("at least one frame");
         self.observer.camera(self.t, last, &flames);
         (flames, hot_spots)
+    }
+
+    /// The drive to Stage II's next look station from arc length `s_now`, if one sees cells
+    /// no look has and the run can afford it: the drive, the look's frames and one attack
+    /// (blend and dwell) within the time left and, with a continuous valve (agent flows while
+    /// the chassis drives), within the agent left.
+    fn next_look(
+        &self,
+        stations: &mut LookStations,
+        s_now: f64,
+        q_arm: Vector4<f64>,
+    ) -> Option<(f64, Drive)> {
+        let m = self.m;
+        let path_cfg = &m.stage1.config().chassis;
+        let drive_to = |s: f64| {
+            Drive::new(
+                &m.stage1,
+                s_now,
+                s,
+                path_cfg.speed_mps,
+                path_cfg.max_accel_mps2,
+                q_arm,
+            )
+        };
+        let opts = &m.scenario.stage2.detection;
+        let look_s = opts.frames.max(1).saturating_sub(1) as f64 * opts.frame_interval_s;
+        let attack_s = m.scenario.spray.blend_s + m.scenario.stage2.dwell_s;
+        let mut left_s = m.scenario.time.max_sim_s - self.t;
+        if m.scenario.extinguisher.valve == ValveMode::Continuous {
+            left_s = left_s.min(self.extinguisher.remaining_kg() / self.extinguisher.flow_kg_s());
+        }
+        let affordable =
+            |s: f64| Segment::Drive(&drive_to(s)).duration() + look_s + attack_s <= left_s;
+        stations.next(s_now, affordable).map(|s| (s, drive_to(s)))
     }
 
     fn chassis_motion(&self) -> ChassisMotion {
@@ -297,78 +333,97 @@ impl<'a, P: Plant> Runner<'a, P> {
         let mut detected = 0;
         let mut hot_spots_stage2 = 0;
         if alive {
-            let (flames, hot_spots) = self.look_for_flames();
-            detected = flames.len();
-            hot_spots_stage2 = hot_spots;
-            alive = self.ending.is_none();
             let sp = &m.scenario.spray;
             let max_miss = sp.aim_distance_m * sp.half_angle_deg.to_radians().tan();
-            let points: Vec<Point3<f64>> = flames
-                .iter()
-                .take(m.scenario.stage2.max_flames)
-                .map(|f| f.world)
-                .collect();
-            let (planned, missed) = plan_stops(
-                &m.model,
-                m.stage1.path(),
-                &points,
-                self.last_reference.s,
-                sp.aim_distance_m,
-                max_miss,
-            );
-            unreachable = missed.len();
-            self.observer.stops(self.t, &planned);
-            self.observer.stage(
-                self.t,
-                Stage::StageII,
-                &format!(
-                    "Stage II: the camera finds {detected} flame(s); {} spray position(s) C_i",
-                    planned.len()
-                ),
-            );
-            let mut s_now = self.last_reference.s;
             let path_cfg = &m.stage1.config().chassis;
+            let mut s_now = self.last_reference.s;
             // Between stops the arm holds its last aimed pose: the drives are short, and a
             // return to the carry pose and back would cost two blends per flame.
             let mut q_arm = m.stage1_end_pose();
-            for stop in &planned {
-                if !alive {
-                    break;
+            // The first look from where Stage I stopped; over a tray, then from the further
+            // look stations that see what the looks so far could not (none after a lap).
+            let mut stations = m.look_stations(s_now);
+            for look in 0.. {
+                if look > 0 {
+                    let Some((s_look, drive)) = self.next_look(&mut stations, s_now, q_arm) else {
+                        break;
+                    };
+                    alive = self.segment(Segment::Drive(&drive));
+                    if !alive {
+                        break;
+                    }
+                    s_now = s_look;
                 }
-                let drive = Drive::new(
-                    &m.stage1,
+                let (flames, hot_spots) = self.look_for_flames(q_arm);
+                detected += flames.len();
+                hot_spots_stage2 += hot_spots;
+                alive = self.ending.is_none();
+                let points: Vec<Point3<f64>> = flames
+                    .iter()
+                    .take(m.scenario.stage2.max_flames)
+                    .map(|f| f.world)
+                    .collect();
+                let (planned, missed) = plan_stops(
+                    &m.model,
+                    m.stage1.path(),
+                    &points,
                     s_now,
-                    stop.s,
-                    path_cfg.speed_mps,
-                    path_cfg.max_accel_mps2,
-                    q_arm,
+                    sp.aim_distance_m,
+                    max_miss,
                 );
-                alive = self.segment(Segment::Drive(&drive));
+                unreachable += missed.len();
+                self.observer.stops(self.t, &planned);
+                self.observer.stage(
+                    self.t,
+                    Stage::StageII,
+                    &format!(
+                        "Stage II: the camera finds {} flame(s); {} spray position(s) C_i",
+                        flames.len(),
+                        planned.len()
+                    ),
+                );
+                for stop in &planned {
+                    if !alive {
+                        break;
+                    }
+                    let drive = Drive::new(
+                        &m.stage1,
+                        s_now,
+                        stop.s,
+                        path_cfg.speed_mps,
+                        path_cfg.max_accel_mps2,
+                        q_arm,
+                    );
+                    alive = self.segment(Segment::Drive(&drive));
+                    if !alive {
+                        break;
+                    }
+                    let chassis = ChassisReference {
+                        s: stop.s,
+                        x: stop.c.x,
+                        y: stop.c.y,
+                        phi: stop.c.phi,
+                        ..ChassisReference::default()
+                    };
+                    let spray = AimedSpray::new(
+                        Stage::StageII,
+                        chassis,
+                        stop.flame,
+                        q_arm,
+                        stop.aim.q,
+                        sp.blend_s,
+                        m.scenario.stage2.dwell_s,
+                    )
+                    .without_return();
+                    q_arm = stop.aim.q;
+                    alive = self.segment(Segment::Spray(&spray));
+                    s_now = stop.s;
+                }
+                stops.extend(planned);
                 if !alive {
                     break;
                 }
-                let chassis = ChassisReference {
-                    s: stop.s,
-                    x: stop.c.x,
-                    y: stop.c.y,
-                    phi: stop.c.phi,
-                    ..ChassisReference::default()
-                };
-                let spray = AimedSpray::new(
-                    Stage::StageII,
-                    chassis,
-                    stop.flame,
-                    q_arm,
-                    stop.aim.q,
-                    sp.blend_s,
-                    m.scenario.stage2.dwell_s,
-                )
-                .without_return();
-                q_arm = stop.aim.q;
-                alive = self.segment(Segment::Spray(&spray));
-                s_now = stop.s;
             }
-            stops = planned;
             if alive {
                 self.observer.stage(self.t, Stage::StageII, "End");
             }

@@ -54,7 +54,9 @@
 //!
 //! As for class A: the chassis path is the circle of the standoff around the tray (Algorithm
 //! I.1's A-segments on it); the thermal camera looks from the station, and each flame left is
-//! attacked from a stop on that circle.
+//! attacked from a stop on that circle. The tray's wall hides the near rim from the station,
+//! so Stage II then looks from further stations on the circle while the extinguisher lasts
+//! (`crate::mission::look`).
 //!
 //! The constants below are design choices, not calibrations of the fire: they shape the
 //! trajectory, and the fire model judges the result.
