@@ -258,9 +258,14 @@ impl Report {
         let metrics = &o.stage1_metrics;
         let charge = s.extinguisher.charge_kg.get();
         let (verdict, reason) = verdict(o);
-        let stage1 = metrics.timing_s.stage1_s;
-        let t_k5_actual = o.t_k1 + stage1;
-        let stage2 = (o.t_end - t_k5_actual).max(0.0);
+        // A run that ended before K5 (the agent ran out in Stage I) has no measured K5: the
+        // metrics then give the plan's K5, and its Stage I and total are K1 → End.
+        let t_k5_actual = o.t_k1 + metrics.timing_s.stage1_s;
+        let (stage1, stage2) = if o.t_end < t_k5_actual {
+            ((o.t_end - o.t_k1).max(0.0), 0.0)
+        } else {
+            (metrics.timing_s.stage1_s, o.t_end - t_k5_actual)
+        };
         let a = &metrics.arm_tracking;
         let c = &metrics.chassis_tracking;
         let ledger = &o.ledger;

@@ -123,6 +123,15 @@ fn too_little_charge_fails_with_agent_exhausted() {
     );
     assert!((json["agent"]["used_kg"].as_f64().unwrap() - 1.0).abs() < 1e-9);
     assert_eq!(json["agent"]["remaining_kg"].as_f64().unwrap(), 0.0);
+    // The run ends in Stage I, before K5: its Stage I and total are K1 → End (shorter than
+    // Home → End, and at least the 2.5 s the valve was open), not the plan's 11.8 s Stage I.
+    let t = &json["timing_s"];
+    let f = |k: &str| t[k].as_f64().unwrap();
+    assert!(
+        f("total") <= f("run") && f("total") >= f("valve_open") && f("total") < 6.0,
+        "{t}"
+    );
+    assert_eq!((f("stage1"), f("stage2")), (f("total"), 0.0), "{t}");
 }
 
 #[test]
