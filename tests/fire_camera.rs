@@ -2,8 +2,9 @@
 //! connectivity of hot spots.
 
 use firetwin::fire::{
-    detect_flames, detect_flames_in_frames, AgentEffect, AgentKind, CameraConfig, Connectivity,
-    FireClass, FireField, FireModel, HotSpotOptions, TestFire, ThermalCamera, ThermalImage,
+    detect_flames, detect_flames_in_frames, look_interval_s, AgentEffect, AgentKind, CameraConfig,
+    Connectivity, FireClass, FireField, FireModel, HotSpotOptions, TestFire, ThermalCamera,
+    ThermalImage,
 };
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -436,4 +437,48 @@ fn frames_shaded_from_one_trace_read_the_fire_as_it_is_now() {
     let hot = |img: &ThermalImage| img.temp_k.iter().filter(|t| **t > 500.0).count();
     assert_eq!(hot(&before), 0);
     assert!(hot(&after) > 100, "{} hot pixels", hot(&after));
+}
+
+/// A look's frames must span half a puffing period of the fire's flames at least
+/// (`look_interval_s`): over a shorter stretch a flame's sinusoidal flicker is nearly a
+/// straight line, the detrended flicker test passes only the cells near a crest, and one
+/// burning surface falls apart into many small "flames", or a small one is missed. A 233B
+/// tray (3 m across: puffing at 0.86 Hz) burning in patches, as after the sweeps, seen from its
+/// station: every hot spot is a flame (nothing was sprayed: no char), one flame per hot spot.
+#[test]
+fn a_large_trays_burning_surface_is_one_flame_per_hot_spot() {
+    let fire = TestFire::new(FireClass::B, 233).unwrap();
+    let mut field = cold(&fire);
+    for i in (0..fire.cells().len()).step_by(4) {
+        field.ignite(&fire, i).unwrap();
+    }
+    field.step(&fire, 2.0).unwrap();
+    let opts = HotSpotOptions::default();
+    let interval = look_interval_s(&opts, &fire);
+    assert!(interval > opts.frame_interval_s, "{interval}");
+    let pose = look_at(Point3::new(0.0, -3.2, 1.6), Point3::new(0.0, 0.0, 0.3));
+    let mut cam = camera(0.5, 0.0, 3);
+    let trace = cam.trace(&fire, &pose);
+    let mut frames = Vec::new();
+    for k in 0..opts.frames {
+        if k > 0 {
+            field.step(&fire, interval).unwrap();
+        }
+        frames.push(cam.shade(&trace, &fire, &field).unwrap());
+    }
+    let hot_spots = detect_flames(&frames[0], &fire, &opts).len();
+    let flames = detect_flames_in_frames(&frames, &fire, &opts).len();
+    assert!(hot_spots >= 1);
+    assert_eq!(
+        flames, hot_spots,
+        "{flames} flames in {hot_spots} hot spot(s)"
+    );
+}
+
+/// A small fire's flames puff fast enough for the scenario's interval: it is kept.
+#[test]
+fn a_crib_looks_at_the_scenarios_interval() {
+    let fire = TestFire::new(FireClass::A, 20).unwrap();
+    let opts = HotSpotOptions::default();
+    assert_eq!(look_interval_s(&opts, &fire), opts.frame_interval_s);
 }

@@ -388,6 +388,18 @@ pub fn puffing_frequency_hz(fire: &TestFire) -> f64 {
     1.5 / d.max(0.1).sqrt()
 }
 
+/// The time between a look's frames: the scenario's `frame_interval_s`, or longer where the
+/// fire's flames puff so slowly that the frames would span less than half a puffing period.
+/// Over a small part of a period a flame's sinusoidal flicker is nearly a straight line, which
+/// the flicker test takes out as a trend: only the cells near a crest would pass, and one
+/// burning surface would fall apart into many small "flames" (a 233B tray, 3 m across, puffs
+/// at 0.86 Hz: 0.3 s is a quarter period).
+pub fn look_interval_s(opts: &HotSpotOptions, fire: &TestFire) -> f64 {
+    let intervals = opts.frames.max(2) - 1;
+    let half_period = 0.5 / puffing_frequency_hz(fire);
+    opts.frame_interval_s.max(half_period / intervals as f64)
+}
+
 /// What the camera reads of cell `i`: its temperature, and for a burning cell the flame's
 /// flicker on top (a sinusoid at the puffing frequency with a phase of the cell's own, so that
 /// neighbouring cells do not flicker in step). Glowing char (an extinguished cell that is still
@@ -483,8 +495,10 @@ pub struct HotSpotOptions {
     pub threshold_k: f64,
     /// Components with fewer pixels are ignored. Default 1.
     pub min_pixels: usize,
-    /// Frames per look (Stage II), taken `frame_interval_s` apart from the same pose. Default
-    /// 4 over 0.3 s: more than half a period of the puffing flicker of any test fire.
+    /// Frames per look (Stage II), taken `frame_interval_s` apart from the same pose, or
+    /// further apart for a fire whose flames puff more slowly ([`look_interval_s`]: the frames
+    /// span half a puffing period at least). Default 4 over 0.3 s: half a period of a crib up
+    /// to about 1.1 m across.
     pub frames: usize,
     pub frame_interval_s: f64,
     /// A flame's readings, less their trend over the frames, must span at least this much

@@ -122,8 +122,8 @@ mod spray;
 
 pub use agent::{AgentEffect, AgentEffectPatch, AgentKind};
 pub use camera::{
-    detect_flames, detect_flames_in_frames, CameraConfig, Connectivity, Flame, HotSpotOptions,
-    PixelWindow, RayTrace, ThermalCamera, ThermalImage,
+    detect_flames, detect_flames_in_frames, look_interval_s, CameraConfig, Connectivity, Flame,
+    HotSpotOptions, PixelWindow, RayTrace, ThermalCamera, ThermalImage,
 };
 pub use field::{AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome};
 pub use footprint::Footprint;

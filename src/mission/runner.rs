@@ -6,7 +6,9 @@ use nalgebra::{Point3, Vector4};
 use crate::control_loop::{
     ControlMetrics, Controllers, Lookahead, LoopConfig, Plant, RunLog, Sample, Sensed,
 };
-use crate::fire::{detect_flames, detect_flames_in_frames, FireField, Flame, Spray, ThermalCamera};
+use crate::fire::{
+    detect_flames, detect_flames_in_frames, look_interval_s, FireField, Flame, Spray, ThermalCamera,
+};
 use crate::plan::{ChassisMotion, ChassisReference};
 
 use super::aim::nozzle_world;
@@ -223,7 +225,7 @@ impl<'a, P: Plant> Runner<'a, P> {
     }
 
     /// Stage II's look: frames from where the chassis stopped, `detection.frames` of them
-    /// `frame_interval_s` apart while the robot holds still (the arm at `q_hold`), and the flames among their hot
+    /// [`look_interval_s`] apart while the robot holds still (the arm at `q_hold`), and the flames among their hot
     /// spots (what flickers; see [`detect_flames_in_frames`]). Also returns how many hot
     /// spots the first frame's temperature alone shows (flames and glowing char).
     fn look_for_flames(&mut self, q_hold: Vector4<f64>) -> (Vec<Flame>, usize) {
@@ -235,7 +237,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         let hold = Hold {
             chassis: self.last_reference,
             q_hold,
-            duration_s: opts.frame_interval_s,
+            duration_s: look_interval_s(&opts, &m.fire),
         };
         // The robot holds still between the frames: their rays are cast once.
         let trace = self.camera.trace(&m.fire, &pose);
@@ -287,7 +289,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             )
         };
         let opts = &m.scenario.stage2.detection;
-        let look_s = opts.frames.max(1).saturating_sub(1) as f64 * opts.frame_interval_s;
+        let look_s = opts.frames.max(1).saturating_sub(1) as f64 * look_interval_s(opts, &m.fire);
         let attack_s = m.scenario.spray.blend_s.get() + m.scenario.stage2.dwell_s.get();
         let mut left_s = m.scenario.time.max_sim_s.get() - self.t;
         if m.scenario.extinguisher.valve == ValveMode::Continuous {
