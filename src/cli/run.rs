@@ -132,8 +132,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
+    let report = Report::new(&mission, &outcome, plant_name, wall_s);
     let mut recorders = std::mem::take(&mut progress.recorders).into_iter();
-    while let Some(recorder) = recorders.next() {
+    while let Some(mut recorder) = recorders.next() {
+        recorder.log_sync(&report.timing_s.edges);
         match recorder.finish() {
             Ok(None) => {}
             Ok(Some(warning)) => eprintln!("firetwin: warning: {warning}"),
@@ -143,7 +145,6 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             }
         }
     }
-    let report = Report::new(&mission, &outcome, plant_name, wall_s);
     let json = serde_json::to_string_pretty(&report).expect("the report serializes");
     if let Some(file) = &args.report {
         write_atomically(file, &json)?;

@@ -280,6 +280,31 @@ impl Recorder {
         }
     }
 
+    /// The arm and the chassis in sync at each K (the report's `timing_s.edges`): one line
+    /// of the mission log at the time the chassis reached K, with when the arm was back in
+    /// its carry pose and the difference. Known only once the run is over, so logged then.
+    pub fn log_sync(&mut self, edges: &[crate::report::Edge]) {
+        for (i, e) in edges.iter().enumerate() {
+            // On a whole microsecond: the timeline's readers convert to microseconds.
+            self.rec
+                .set_duration_secs(TIMELINE, (e.chassis_at_k * 1e6).round() / 1e6);
+            let result = self.rec.log(
+                "log/mission",
+                &rerun::TextLog::new(format!(
+                    "sync: K{}: the chassis at {:.3} s, the arm back in carry at {:.3} s \
+                     ({:+.1} ms; K planned at {:.3} s)",
+                    i + 2,
+                    e.chassis_at_k,
+                    e.arm_done,
+                    1e3 * (e.arm_done - e.chassis_at_k),
+                    e.planned_k
+                ))
+                .with_level(rerun::TextLogLevel::INFO),
+            );
+            self.keep(result, "text log");
+        }
+    }
+
     /// Sends what is buffered, closes the stream and, for a file, moves it into place.
     ///
     /// For a viewer, the wait is bounded by [`DELIVERY_TIMEOUT`]: a viewer that went away

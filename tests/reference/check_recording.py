@@ -3,8 +3,8 @@
 `rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader: the entities a
 user looks for, the plotted maximum error equal to the report's, every plot's series named
 and in colours of their own (references lighter and thinner), the thermal camera as a
-colour-mapped temperature image with a frame at every look, and on the Rapier plant a
-chassis that rolls and pitches.
+colour-mapped temperature image with a frame at every look, the arm and the chassis in sync at
+each K as the report states it, and on the Rapier plant a chassis that rolls and pitches.
 
     python3 tests/reference/check_recording.py RUN.rrd RUN.json
 """
@@ -159,6 +159,20 @@ def check_chassis(chunks, report):
         assert tilt == 0.0, f"a planar plant's chassis tilts ({tilt})"
 
 
+def check_sync(chunks, report):
+    """At each K of Stage I the mission log says, at the time the chassis reached it, when the
+    arm was back in its carry pose: the report's `timing_s.edges`."""
+    lines = [(t, v[0]) for t, v in column(chunks, "/log/mission", "TextLog:text")
+             if v[0].startswith("sync: ")]
+    edges = report["timing_s"]["edges"]
+    assert len(lines) == len(edges), f"{len(lines)} sync lines for {len(edges)} edges"
+    for i, e in enumerate(edges):
+        want = (f"sync: K{i + 2}: the chassis at {e['chassis_at_k']:.3f} s, "
+                f"the arm back in carry at {e['arm_done']:.3f} s")
+        assert any(abs(t - e["chassis_at_k"]) < 1e-6 and v.startswith(want) for t, v in lines), \
+            f"no '{want}' at {e['chassis_at_k']} s: {lines}"
+
+
 def main():
     rrd, report_path = sys.argv[1], sys.argv[2]
     verify = subprocess.run(["rerun", "rrd", "verify", rrd], capture_output=True, text=True)
@@ -177,6 +191,7 @@ def main():
     assert steps == report["sim"]["steps"], (steps, report["sim"]["steps"])
     check_plots(chunks)
     check_thermal(chunks, report)
+    check_sync(chunks, report)
     check_chassis(chunks, report)
     check_assets(chunks)
     print(f"{rrd}: verified; {len(entities)} entities; max |e1| {max(e1):.6f} mm = report; "
