@@ -5,9 +5,10 @@
 
 mod common;
 
-use firetwin::mission::look::{at_rest_on, cells_in_view};
+use firetwin::mission::look::cells_in_view;
 use firetwin::mission::physics::{MissionPlant, PlantKind};
 use firetwin::mission::{Mission, Quiet};
+use firetwin::plan::ChassisMotion;
 
 /// `scenarios/class_233b.toml` (the shipped 6 kg / 15 s extinguisher) with the tray's rating
 /// changed and `extra` appended to `[extinguisher]`.
@@ -35,7 +36,7 @@ fn the_further_looks_see_what_the_station_cannot() {
         let m = tray_mission(rating, "");
         let s_station = m.stage1.tray().unwrap().station.s;
         let pose = m
-            .camera_pose(&at_rest_on(m.stage1.path(), s_station))
+            .camera_pose(&ChassisMotion::at_rest_on(m.stage1.path(), s_station))
             .unwrap();
         let from_station = cells_in_view(&m.fire, &m.scenario.camera, &pose);
         let hidden = from_station.iter().filter(|v| !**v).count();

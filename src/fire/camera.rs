@@ -99,6 +99,21 @@ impl CameraConfig {
     pub fn focal_px(&self) -> f64 {
         self.width as f64 / 2.0 / (self.hfov_rad / 2.0).tan()
     }
+
+    /// A frame of this camera at `pose` (camera → world) with no pixels yet: its geometry
+    /// (projection, pixel rays) is usable; `temp_k` and `range_m` are for the caller to fill.
+    pub fn frame(&self, pose: &Isometry3<f64>, ambient_k: f64) -> ThermalImage {
+        ThermalImage {
+            width: self.width,
+            height: self.height,
+            pose: *pose,
+            focal_px: self.focal_px(),
+            max_range_m: self.max_range_m,
+            ambient_k,
+            temp_k: Vec::new(),
+            range_m: Vec::new(),
+        }
+    }
 }
 
 /// A thermal camera: configuration plus its own seeded noise source.
@@ -260,16 +275,7 @@ impl ThermalCamera {
     pub fn trace(&self, fire: &TestFire, pose: &Isometry3<f64>) -> RayTrace {
         let c = &self.config;
         let (w, h) = (c.width, c.height);
-        let frame = ThermalImage {
-            width: w,
-            height: h,
-            pose: *pose,
-            focal_px: c.focal_px(),
-            max_range_m: c.max_range_m,
-            ambient_k: 0.0,
-            temp_k: Vec::new(),
-            range_m: Vec::new(),
-        };
+        let frame = c.frame(pose, 0.0);
         let origin = Point3::from(pose.translation.vector);
         let window = frame.window_of(fire.parts_aabb());
         let mut pixels = Vec::with_capacity((w * h) as usize);
@@ -315,16 +321,9 @@ impl ThermalCamera {
         let c = &self.config;
         let ambient = field.model().ambient_k;
         let puffing_hz = puffing_frequency_hz(fire);
-        let mut img = ThermalImage {
-            width: c.width,
-            height: c.height,
-            pose: trace.pose,
-            focal_px: c.focal_px(),
-            max_range_m: c.max_range_m,
-            ambient_k: ambient,
-            temp_k: Vec::with_capacity(trace.pixels.len()),
-            range_m: Vec::with_capacity(trace.pixels.len()),
-        };
+        let mut img = c.frame(&trace.pose, ambient);
+        img.temp_k.reserve_exact(trace.pixels.len());
+        img.range_m.reserve_exact(trace.pixels.len());
         for p in &trace.pixels {
             let t = match p.cell {
                 Some(i) => apparent_temperature_k(field, i as usize, puffing_hz),

@@ -12,8 +12,8 @@
 
 use nalgebra::{Isometry3, Point3, Unit};
 
-use crate::fire::{CameraConfig, HitTarget, TestFire, ThermalImage};
-use crate::plan::{AttackPlan, ChassisMotion, ChassisPath};
+use crate::fire::{CameraConfig, HitTarget, TestFire};
+use crate::plan::{AttackPlan, ChassisMotion};
 
 /// Candidate look stations on the path around a tray, evenly spaced (24: every 15° of a
 /// circle). Design choice: fine enough to find a view along the near rim, few enough to cast
@@ -25,16 +25,7 @@ pub const LOOK_CANDIDATES: usize = 24;
 /// another cell, the ground).
 pub fn cells_in_view(fire: &TestFire, camera: &CameraConfig, pose: &Isometry3<f64>) -> Vec<bool> {
     // A frame without pixels: only its projection is used.
-    let frame = ThermalImage {
-        width: camera.width,
-        height: camera.height,
-        pose: *pose,
-        focal_px: camera.focal_px(),
-        max_range_m: camera.max_range_m,
-        ambient_k: 0.0,
-        temp_k: Vec::new(),
-        range_m: Vec::new(),
-    };
+    let frame = camera.frame(pose, 0.0);
     let origin = Point3::from(pose.translation.vector);
     fire.cells()
         .iter()
@@ -48,17 +39,6 @@ pub fn cells_in_view(fire: &TestFire, camera: &CameraConfig, pose: &Isometry3<f6
                 .is_some_and(|hit| hit.target == HitTarget::Cell(i))
         })
         .collect()
-}
-
-/// The chassis at rest on `path` at arc length `s`, facing along it.
-pub fn at_rest_on(path: &ChassisPath, s: f64) -> ChassisMotion {
-    let p = path.at(s);
-    ChassisMotion {
-        x: p.x,
-        y: p.y,
-        phi: p.heading,
-        ..Default::default()
-    }
 }
 
 /// Where Stage II may look from after its first look: evenly spaced stations on the path
@@ -81,7 +61,8 @@ impl LookStations {
     ) -> Self {
         let path = plan.path();
         let view_from = |s: f64| {
-            camera_pose(&at_rest_on(path, s)).map(|pose| cells_in_view(fire, camera, &pose))
+            camera_pose(&ChassisMotion::at_rest_on(path, s))
+                .map(|pose| cells_in_view(fire, camera, &pose))
         };
         // After a lap nothing is cast: one look, as in the paper.
         let first = match plan {

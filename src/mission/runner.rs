@@ -277,17 +277,7 @@ impl<'a, P: Plant> Runner<'a, P> {
         q_arm: Vector4<f64>,
     ) -> Option<(f64, Drive)> {
         let m = self.m;
-        let path_cfg = &m.stage1.config().chassis;
-        let drive_to = |s: f64| {
-            Drive::new(
-                &m.stage1,
-                s_now,
-                s,
-                path_cfg.speed_mps,
-                path_cfg.max_accel_mps2,
-                q_arm,
-            )
-        };
+        let drive_to = |s: f64| self.drive(s_now, s, q_arm);
         let opts = &m.scenario.stage2.detection;
         let look_s = opts.frames.max(1).saturating_sub(1) as f64 * look_interval_s(opts, &m.fire);
         let attack_s = m.scenario.spray.blend_s.get() + m.scenario.stage2.dwell_s.get();
@@ -298,6 +288,20 @@ impl<'a, P: Plant> Runner<'a, P> {
         let affordable =
             |s: f64| Segment::Drive(&drive_to(s)).duration() + look_s + attack_s <= left_s;
         stations.next(s_now, affordable).map(|s| (s, drive_to(s)))
+    }
+
+    /// Stage II's drive along trajectory II from arc length `from` to `to` at the path's speed
+    /// and acceleration, the arm held at `q_arm`.
+    fn drive(&self, from: f64, to: f64, q_arm: Vector4<f64>) -> Drive {
+        let path_cfg = &self.m.stage1.config().chassis;
+        Drive::new(
+            &self.m.stage1,
+            from,
+            to,
+            path_cfg.speed_mps,
+            path_cfg.max_accel_mps2,
+            q_arm,
+        )
     }
 
     fn chassis_motion(&self) -> ChassisMotion {
@@ -339,7 +343,6 @@ impl<'a, P: Plant> Runner<'a, P> {
         if alive {
             let sp = &m.scenario.spray;
             let max_miss = sp.aim_distance_m.get() * sp.half_angle_deg.to_radians().tan();
-            let path_cfg = &m.stage1.config().chassis;
             let mut s_now = self.last_reference.s;
             // Between stops the arm holds its last aimed pose: the drives are short, and a
             // return to the carry pose and back would cost two blends per flame.
@@ -390,14 +393,7 @@ impl<'a, P: Plant> Runner<'a, P> {
                     if !alive {
                         break;
                     }
-                    let drive = Drive::new(
-                        &m.stage1,
-                        s_now,
-                        stop.s,
-                        path_cfg.speed_mps,
-                        path_cfg.max_accel_mps2,
-                        q_arm,
-                    );
+                    let drive = self.drive(s_now, stop.s, q_arm);
                     alive = self.segment(Segment::Drive(&drive));
                     if !alive {
                         break;

@@ -70,13 +70,7 @@ pub fn plan_stops(
         let found = std::iter::once(s_now)
             .chain(search_offsets().map(|offset| abeam + offset))
             .filter_map(|s| {
-                let p = path.at(s);
-                let c = ChassisMotion {
-                    x: p.x,
-                    y: p.y,
-                    phi: p.heading,
-                    ..Default::default()
-                };
+                let c = ChassisMotion::at_rest_on(path, s);
                 aim_at(model, &c, flame, aim_distance_m, max_miss_m).map(|aim| (s, c, aim))
             })
             .min_by(|a, b| ahead(a.0).total_cmp(&ahead(b.0)));

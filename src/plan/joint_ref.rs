@@ -69,6 +69,17 @@ impl From<&super::ChassisReference> for ChassisMotion {
 }
 
 impl ChassisMotion {
+    /// The chassis at rest on `path` at arc length `s`, facing along it.
+    pub fn at_rest_on(path: &super::ChassisPath, s: f64) -> Self {
+        let p = path.at(s);
+        Self {
+            x: p.x,
+            y: p.y,
+            phi: p.heading,
+            ..Default::default()
+        }
+    }
+
     /// World position of a point given in frame {0} (arm base `b` in the chassis frame).
     pub fn to_world(&self, b: &Vector3<f64>, p0: &Vector3<f64>) -> Vector3<f64> {
         let (s, c) = self.phi.sin_cos();
