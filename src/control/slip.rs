@@ -142,7 +142,7 @@ impl SlipModel {
 
     /// The predicted sideways speed v_y = −x_v w (m/s, + left).
     pub fn lateral_speed(&self, v: f64, w: f64) -> f64 {
-        -self.icr(v, w).x * w
+        -dot(&self.x_icr_m, &basis(v, w)) * w
     }
 
     /// The predicted sideslip angle β = atan(v_y / v) (rad), faded out below
@@ -152,18 +152,37 @@ impl SlipModel {
     }
 
     /// The rate of the predicted sideslip along a motion with accelerations `v_dot`, `w_dot`
-    /// (rad/s), by central differences of the model (it is piecewise smooth).
+    /// (rad/s).
     pub fn sideslip_rate(&self, v: f64, w: f64, v_dot: f64, w_dot: f64) -> f64 {
         let (dv, dw) = self.sideslip_partials(v, w);
         dv * v_dot + dw * w_dot
     }
 
-    /// ∂β/∂v and ∂β/∂w (rad per m/s, rad per rad/s), by central differences.
+    /// ∂β/∂v and ∂β/∂w (rad per m/s, rad per rad/s), differentiated in closed form (the
+    /// anticipation asks for them 60 times a computation). At a kink of the basis (a_y = 0 or
+    /// w = 0) |·| is taken as flat, as a central difference across it gives.
     pub fn sideslip_partials(&self, v: f64, w: f64) -> (f64, f64) {
-        const H: f64 = 1e-4;
+        let c = &self.x_icr_m;
+        let ay = v * w;
+        let sgn = |x: f64| if x == 0.0 { 0.0 } else { x.signum() };
+        let x = dot(c, &basis(v, w));
+        // ∂x_v/∂a_y, and ∂x_v/∂w at a fixed a_y.
+        let x_ay = c[1] + c[2] * sgn(ay) + c[3] * 2.0 * ay.abs();
+        let x_w_direct = c[4] + c[5] * sgn(w);
+        let (x_v, x_w) = (x_ay * w, x_ay * v + x_w_direct);
+        // v_y = −x w and its partials.
+        let vy = -x * w;
+        let (vy_v, vy_w) = (-x_v * w, -(x_w * w + x));
+        let (vm, vm_v) = if v > SIDESLIP_MIN_SPEED_MPS {
+            (v, 1.0)
+        } else {
+            (SIDESLIP_MIN_SPEED_MPS, 0.0)
+        };
+        let u = vy / vm;
+        let datan = 1.0 / (1.0 + u * u);
         (
-            (self.sideslip(v + H, w) - self.sideslip(v - H, w)) / (2.0 * H),
-            (self.sideslip(v, w + H) - self.sideslip(v, w - H)) / (2.0 * H),
+            datan * (vy_v * vm - vy * vm_v) / (vm * vm),
+            datan * vy_w / vm,
         )
     }
 
@@ -200,5 +219,38 @@ mod tests {
         // The rate by differences matches the analytic one: β = atan(−0.1 v w² / v).
         let analytic = -0.2 * w / (1.0 + (0.1 * w * w).powi(2));
         assert!((m.sideslip_rate(v, w, 0.0, 1.0) - analytic).abs() < 1e-6);
+    }
+    #[test]
+    fn closed_form_partials_match_central_differences() {
+        let mut m = SlipModel::no_slip(1.0);
+        m.x_icr_m = [0.01, 0.05, 0.12, -0.03, 0.02, 0.04];
+        let h = 1e-6;
+        for &(v, w) in &[
+            (0.88, 1.0),
+            (0.5, -0.7),
+            (0.1, 0.9),
+            (0.88, -0.05),
+            (0.3, 2.0),
+        ] {
+            let (dv, dw) = m.sideslip_partials(v, w);
+            let fd_v = (m.sideslip(v + h, w) - m.sideslip(v - h, w)) / (2.0 * h);
+            let fd_w = (m.sideslip(v, w + h) - m.sideslip(v, w - h)) / (2.0 * h);
+            assert!(
+                (dv - fd_v).abs() < 1e-7,
+                "∂β/∂v at ({v}, {w}): {dv} vs {fd_v}"
+            );
+            assert!(
+                (dw - fd_w).abs() < 1e-7,
+                "∂β/∂w at ({v}, {w}): {dw} vs {fd_w}"
+            );
+        }
+        // On a straight the kinks of |w| and |a_y| add nothing (w |w| is flat at 0); a central
+        // difference across them is off by O(h).
+        let (dv, dw) = m.sideslip_partials(0.88, 0.0);
+        let fd_w = (m.sideslip(0.88, h) - m.sideslip(0.88, -h)) / (2.0 * h);
+        assert!(
+            dv.abs() < 1e-12 && (dw - fd_w).abs() < 1e-6,
+            "{dv} {dw} {fd_w}"
+        );
     }
 }
