@@ -96,6 +96,41 @@ fn same_scenario_and_seed_give_the_same_report_and_recording_whatever_the_thread
     }
 }
 
+/// A recording only watches: a run with `--rrd` gives the report of the same run without
+/// one. The Home frame of the fully involved fire is captured only for a recording, with
+/// camera noise of its own; the 233B tray's Stage II detections turn on the noise.
+#[test]
+fn a_recording_does_not_change_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, rrd: bool| {
+        let report = dir.path().join(format!("{name}.json"));
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_firetwin"));
+        cmd.args([
+            "run",
+            "scenarios/class_233b.toml",
+            "--quiet",
+            "--plant",
+            "model",
+        ])
+        .arg("--report")
+        .arg(&report)
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
+        if rrd {
+            cmd.arg("--rrd").arg(dir.path().join(format!("{name}.rrd")));
+        }
+        let out = cmd.output().expect("firetwin runs");
+        assert!(
+            matches!(out.status.code(), Some(0) | Some(1)),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        without_perf(&std::fs::read(report).unwrap())
+    };
+    let recorded = run("recorded", true);
+    let unrecorded = run("unrecorded", false);
+    assert_eq!(recorded, unrecorded, "with --rrd against without");
+}
+
 #[test]
 fn too_little_charge_fails_with_agent_exhausted() {
     let dir = tempfile::tempdir().unwrap();

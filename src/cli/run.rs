@@ -71,6 +71,9 @@ impl Observer for Watchers {
             r.step(step);
         }
     }
+    fn wants_frames(&self) -> bool {
+        !self.recorders.is_empty()
+    }
     fn camera(&mut self, t: f64, image: &ThermalImage, flames: &[Flame]) {
         for r in &mut self.recorders {
             r.camera(t, image, flames);

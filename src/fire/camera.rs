@@ -250,6 +250,18 @@ impl ThermalCamera {
         })
     }
 
+    /// The same camera with its noise and dropout drawn from stream `stream` of its seed:
+    /// frames from it do not change the frames of this one.
+    pub fn on_stream(&self, stream: u64) -> ThermalCamera {
+        let mut rng = self.rng.clone();
+        rng.set_stream(stream);
+        rng.set_word_pos(0);
+        ThermalCamera {
+            config: self.config.clone(),
+            rng,
+        }
+    }
+
     /// The configuration.
     pub fn config(&self) -> &CameraConfig {
         &self.config
@@ -435,6 +447,23 @@ pub fn detect_flames_in_frames(
     let mut fused = first.clone();
     let mut readings: Vec<(f64, f64)> = Vec::with_capacity(frames.len());
     for (k, t) in fused.temp_k.iter_mut().enumerate() {
+        // Most pixels read below the threshold: their mean first, without the fit.
+        let (mut valid, mut sum) = (0usize, 0.0f64);
+        for f in frames {
+            let x = f.temp_k[k];
+            if !x.is_nan() {
+                valid += 1;
+                sum += x as f64;
+            }
+        }
+        if valid < 3 {
+            *t = f32::NAN;
+            continue;
+        }
+        if sum / valid as f64 <= opts.threshold_k {
+            *t = fused.ambient_k as f32;
+            continue;
+        }
         readings.clear();
         readings.extend(
             frames

@@ -12,6 +12,12 @@ pub trait Observer {
     fn stage(&mut self, _t: f64, _stage: Stage, _message: &str) {}
     fn step(&mut self, _step: &StepView) {}
     fn camera(&mut self, _t: f64, _image: &ThermalImage, _flames: &[Flame]) {}
+    /// Whether it shows the frames the mission takes only to be seen (the Home frame of the
+    /// fully involved fire): a run nobody watches skips them. They come from a camera noise
+    /// stream of their own, so that the run is the same either way.
+    fn wants_frames(&self) -> bool {
+        false
+    }
     /// Algorithm I.1's spray positions C_i, once planned.
     fn stops(&mut self, _t: f64, _stops: &[SprayStop]) {}
 }

@@ -22,6 +22,9 @@ use super::timeline::{AimedSpray, Drive, Hold, Segment, Stage};
 use super::Mission;
 use crate::scenario::ValveMode;
 
+/// The camera noise stream of the Home frame (the run's own frames use stream 0).
+const HOME_FRAME_STREAM: u64 = 1;
+
 /// The mutable state of one run.
 pub(super) struct Runner<'a, P: Plant> {
     m: &'a Mission,
@@ -30,6 +33,9 @@ pub(super) struct Runner<'a, P: Plant> {
     controllers: Controllers,
     field: FireField,
     camera: ThermalCamera,
+    /// The Home frame's camera: the same camera on a noise stream of its own
+    /// ([`Observer::wants_frames`]).
+    home_camera: ThermalCamera,
     dt: f64,
     fire_every: u64,
     steps: u64,
@@ -58,6 +64,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             .expect("the calibrations were validated in prepare");
         let camera = ThermalCamera::new(m.scenario.camera.clone(), m.scenario.seed)
             .expect("the camera was validated in prepare");
+        let home_camera = camera.on_stream(HOME_FRAME_STREAM);
         Self {
             m,
             plant,
@@ -65,6 +72,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             controllers,
             field,
             camera,
+            home_camera,
             dt,
             fire_every: (m.scenario.time.fire_period_s / dt).round() as u64,
             steps: 0,
@@ -209,19 +217,19 @@ impl<'a, P: Plant> Runner<'a, P> {
         }
     }
 
-    /// A thermal frame from where the chassis is now: the flames it shows.
-    fn look(&mut self) -> Vec<Flame> {
+    /// A thermal frame from where the chassis is now, and the hot spots it shows, for the
+    /// observer: the run does not use it.
+    fn home_frame(&mut self) {
         let m = self.m;
         let Some(pose) = m.camera_pose(&self.chassis_motion()) else {
-            return Vec::new();
+            return;
         };
         let image = self
-            .camera
+            .home_camera
             .capture(&m.fire, &self.field, &pose)
             .expect("camera on a validated fire");
         let flames = detect_flames(&image, &m.fire, &m.scenario.stage2.detection);
         self.observer.camera(self.t, &image, &flames);
-        flames
     }
 
     /// Stage II's look: frames from where the chassis stopped, `detection.frames` of them
@@ -324,7 +332,9 @@ impl<'a, P: Plant> Runner<'a, P> {
         self.observer
             .stage(0.0, Stage::StageI, "Home: Stage I starts");
         // A first thermal frame from Home: what the camera sees of the fully involved fire.
-        self.look();
+        if self.observer.wants_frames() {
+            self.home_frame();
+        }
         let mut alive = self.segment(Segment::StageI(&m.stage1));
         let stage1_samples = self.samples.len();
         let t_k1 = m.stage1.k()[0].t;

@@ -448,6 +448,9 @@ impl Observer for Recorder {
         self.keep(result, "spray positions");
     }
 
+    fn wants_frames(&self) -> bool {
+        true
+    }
     fn camera(&mut self, t: f64, image: &ThermalImage, flames: &[Flame]) {
         self.rec.set_duration_secs(TIMELINE, t);
         let result = self
