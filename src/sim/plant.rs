@@ -232,6 +232,7 @@ impl Plant {
             self.world.reset_chassis_forces();
             if let Some(handles) = self.world.arm.clone() {
                 arm::apply_torques(&mut self.world, &handles, &self.tau);
+                super::stops::engage_near(&mut self.world, &handles);
             }
             // The track stations (none on the test stand): contacts from the state now, the
             // belts solved against them, their forces on the chassis for this step.

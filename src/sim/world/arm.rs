@@ -27,6 +27,11 @@ pub(crate) struct ArmHandles {
     pub pitch_axis: Vector3<f64>,
     /// The parallelogram: link_4's pitch locked to the turret's (link_1).
     pub loop_joint: ImpulseJointHandle,
+    /// Each multibody joint's range (URDF coordinates, rad; none on the passive joint_level).
+    pub limits: [Option<[f64; 2]>; 5],
+    /// θ3's stops (link_3's pitch relative to the turret) and their range (paper θ3, rad).
+    pub stop_joint: ImpulseJointHandle,
+    pub stop_range: [f64; 2],
 }
 
 /// Rotation taking +x (the axis of Rapier's revolute joints) to `axis`.
@@ -45,13 +50,18 @@ pub(super) fn add(
     chassis: RigidBodyHandle,
 ) -> Result<ArmHandles, SimError> {
     let chain = add_links(sets, robot, chassis)?;
-    let (pitch_axis, loop_joint) = add_parallelogram(sets, robot.model, &chain.bodies, &chain.axes);
+    let (pitch_axis, loop_joint, stop_joint) =
+        add_parallelogram(sets, robot.model, &chain.bodies, &chain.axes);
+    let range = &robot.model.limits;
     Ok(ArmHandles {
         bodies: chain.bodies,
         joints: chain.joints,
         axes: chain.axes,
         pitch_axis,
         loop_joint,
+        limits: chain.limits,
+        stop_joint,
+        stop_range: [range.q_lower[2], range.q_upper[2]],
     })
 }
 
@@ -61,6 +71,8 @@ struct SerialChain {
     joints: [MultibodyJointHandle; 5],
     /// Each joint's axis in its child link's frame.
     axes: [Vector3<f64>; 5],
+    /// Each joint's limits as Rapier holds them (f32), if it has any.
+    limits: [Option<[f64; 2]>; 5],
 }
 
 /// The serial chain: each arm body with its colliders, then its revolute joint to its parent
@@ -74,6 +86,7 @@ fn add_links(
     let mut handles = Vec::with_capacity(5);
     let mut joints = Vec::with_capacity(5);
     let mut axes = [Vector3::zeros(); 5];
+    let mut limits = [None; 5];
     for i in 0..5 {
         let joint = model.joint(ARM_JOINTS[i]).expect("validated arm joint");
         let link = arm_link(model, i);
@@ -114,10 +127,9 @@ fn add_links(
         // turret and link 3 (see `add_parallelogram`), where the stops are, not on the
         // passive joint whose motion the rods dictate.
         if ARM_JOINTS[i] != "joint_level" {
-            builder = builder.limits(
-                JointAxis::AngX,
-                [joint.limit.lower as f32, joint.limit.upper as f32],
-            );
+            let range = [joint.limit.lower as f32, joint.limit.upper as f32];
+            builder = builder.limits(JointAxis::AngX, range);
+            limits[i] = Some(range.map(f64::from));
         }
         let data = builder.build();
         let handle = sets
@@ -131,18 +143,19 @@ fn add_links(
         bodies: handles.try_into().expect("five arm bodies"),
         joints: joints.try_into().expect("five arm joints"),
         axes,
+        limits,
     })
 }
 
 /// The parallelogram's rods, which a serial chain cannot hold: link_4 keeps the turret's
 /// pitch, and θ3 (link_3's pitch relative to the turret) stays within motor D's stops.
-/// Returns the pitch axis in link_1's frame and the loop-closing joint.
+/// Returns the pitch axis in link_1's frame, the loop-closing joint and the stops' joint.
 fn add_parallelogram(
     sets: &mut Sets,
     model: &RobotModel,
     bodies: &[RigidBodyHandle; 5],
     axes: &[Vector3<f64>; 5],
-) -> (Vector3<f64>, ImpulseJointHandle) {
+) -> (Vector3<f64>, ImpulseJointHandle, ImpulseJointHandle) {
     // An impulse joint that locks only the rotation about the pitch axis closes the loop
     // link_1 -> link_4; the serial chain already fixes the other two rotations, so no row is
     // redundant.
@@ -177,7 +190,8 @@ fn add_parallelogram(
         )
         .contacts_enabled(false)
         .build();
-    sets.impulse_joints
+    let stop_joint = sets
+        .impulse_joints
         .insert(bodies[0], bodies[2], stop_data, true);
-    (pitch_in_l1, loop_joint)
+    (pitch_in_l1, loop_joint, stop_joint)
 }
