@@ -480,10 +480,12 @@ impl FireField {
     pub(crate) fn strike(&mut self, i: usize, kg: f64) {
         let dispersed = kg * self.effect.cloud_fraction;
         if dispersed > 0.0 {
-            for k in 0..self.cloud[i].len() {
-                let (j, share) = self.cloud[i][k];
+            // Taken out while it is read, so that the loop borrows no `self`.
+            let cloud = std::mem::take(&mut self.cloud);
+            for &(j, share) in &cloud[i] {
                 self.add_agent(j as usize, dispersed * share);
             }
+            self.cloud = cloud;
         }
         self.add_agent(i, kg - dispersed);
     }
