@@ -418,3 +418,33 @@ fn configs_reject_unknown_keys_and_bad_values() {
     let err = firetwin::plan::footprint::check(&Footprint::Circle { radius: 0.0 }).unwrap_err();
     assert!(err.to_string().contains("footprint.radius"), "{err}");
 }
+
+/// From rest, the paper's plan ramps to cruise on a straight and runs up to K1: the chassis
+/// enters every corner at cruise speed (on a crib, K1 lies in the corner before side 1).
+#[test]
+fn from_rest_the_chassis_takes_every_corner_at_cruise() {
+    let model = model();
+    for footprint in &footprints()[..2] {
+        let cfg = Stage1Config::default();
+        let plan = Stage1Plan::new(&model, footprint, &cfg).unwrap();
+        let cruise = plan.speed_mps;
+        let ramp_s = plan.chassis.profile.ramp_up_s;
+        assert!(plan.k[0].t > ramp_s, "K1 at {} s", plan.k[0].t);
+        let n = 20_000;
+        let mut turning = 0;
+        for i in 0..=n {
+            let t = plan.k[4].t * i as f64 / n as f64;
+            let r = plan.chassis_reference(t);
+            if r.w != 0.0 {
+                turning += 1;
+                assert!(
+                    (r.v - cruise).abs() < 1e-12,
+                    "{footprint:?}: turning at {t:.3} s (w = {:.3} rad/s) at {:.3} m/s",
+                    r.w,
+                    r.v
+                );
+            }
+        }
+        assert!(turning > n / 10, "{turning} turning samples");
+    }
+}

@@ -5,15 +5,16 @@
 //! # Timeline
 //!
 //! ```text
-//! Home ──ramp──► K1 ─ side 1 ─► K2 ─ side 2 ─► K3 ─ side 3 ─► K4 ─ side 4 ─► K5 ──ramp──► stop
-//!        (arm in its carry pose)        one lap at cruise speed
+//! Home ──ramp──► run-up ──► K1 ─ side 1 ─► K2 ─ side 2 ─► K3 ─ side 3 ─► K4 ─ side 4 ─► K5 ──ramp──► stop
+//!        (arm in its carry pose)                  one lap at cruise speed
 //! ```
 //!
 //! The chassis runs one lap of the closed path at cruise speed from K1 to K5 (K5 is K1's place
 //! one lap later, where the mission sprays from the top). With [`ChassisStart::FromRest`] it
-//! starts at rest at Home, a ramp's length before K1; with [`ChassisStart::Cruise`] the
-//! reference starts at K1 already at cruise speed (the paper's Fig. 15 case). It ramps to
-//! rest after K5.
+//! starts at rest at Home and ramps to cruise speed on the last straight before K1 that holds
+//! the ramp whole, then runs up to K1 at cruise, so that it enters every corner at cruise
+//! speed; with [`ChassisStart::Cruise`] the reference starts at K1 already at cruise speed
+//! (the paper's Fig. 15 case). It ramps to rest after K5.
 //!
 //! On side i the arm leaves its carry pose at K(i), blends in joint space to the start of the
 //! pass, runs the pass in the world at the nozzle speed, and blends back to the carry pose,
@@ -56,7 +57,8 @@ use crate::robot::{ArmDynamics, IkError, RobotModel, Unreachable};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ChassisStart {
-    /// At rest at Home, reaching cruise speed exactly at K1.
+    /// At rest at Home, reaching cruise speed at K1; in the paper's plan already on the last
+    /// straight before K1 (the run-up), so that no corner is taken while it accelerates.
     #[default]
     FromRest,
     /// At K1, already at cruise speed (the paper's Fig. 15: "moving at constant velocity").
@@ -497,6 +499,35 @@ fn pass_range(
     (reach(-1.0), reach(1.0))
 }
 
+/// How far before K1 the chassis reaches cruise speed (the run-up, m): the ramp from rest,
+/// `ramp_m` long, is put on the last straight before K1 that holds it whole, ending where
+/// that straight ends, so that the chassis enters every corner at cruise. The slip model is
+/// identified on steady circles and has no term for the forward acceleration: accelerating
+/// from rest through the 20A crib's first corner the chassis drifted 29 mm inwards
+/// (docs/lateral-error.md). 0 where no straight holds the ramp (K1's own straight does, or
+/// the path has none).
+fn run_up_m(path: &super::path::ChassisPath, s_k1: f64, ramp_m: f64) -> f64 {
+    const STEP_M: f64 = 0.01;
+    let straight = |s: f64| {
+        let p = path.at(s);
+        p.curvature == 0.0 && p.dcurvature_ds == 0.0
+    };
+    let steps = (path.perimeter / STEP_M).ceil() as usize;
+    // Walking back from K1: where the current straight's forward end lies before K1.
+    let mut straight_end: Option<usize> = None;
+    for k in 0..steps {
+        if straight(s_k1 - k as f64 * STEP_M) {
+            let end = *straight_end.get_or_insert(k);
+            if (k - end) as f64 * STEP_M >= ramp_m {
+                return end as f64 * STEP_M;
+            }
+        } else {
+            straight_end = None;
+        }
+    }
+    0.0
+}
+
 impl Stage1Plan {
     /// Builds and checks the plan: every sampled arm reference must be reachable, inside the
     /// joint limits and rated speeds, and need less than the rated torque to follow.
@@ -621,18 +652,25 @@ impl Stage1Plan {
         // After K5 the chassis stops where the top spray follows: a ramp's length after where
         // K5 would be with side 1's shortest approach (a longer one moves K1 and K5 back).
         let run_on = v * (approach_s[0] - pass_cfg.approach_s);
+        let ramp_m =
+            SpeedProfile::new(v, config.chassis.max_accel_mps2, 0.0, from_rest).ramp_up_m();
+        let run_up = if from_rest {
+            run_up_m(path, s_k1, ramp_m)
+        } else {
+            0.0
+        };
         let profile = SpeedProfile::new(
             v,
             config.chassis.max_accel_mps2,
-            perimeter + run_on,
+            run_up + perimeter + run_on,
             from_rest,
         );
         let chassis = ChassisTrajectory {
-            s_start: s_k1 - profile.ramp_up_m(),
+            s_start: s_k1 - run_up - profile.ramp_up_m(),
             path: path.clone(),
             profile,
         };
-        let t_k1 = profile.ramp_up_s;
+        let t_k1 = profile.ramp_up_s + run_up / v;
         let t_at = |s: f64| t_k1 + (s - s_k1) / v;
         let landmark = |name: String, s: f64| {
             let r = chassis.reference(t_at(s));
