@@ -487,3 +487,89 @@ fn every_class_a_crib_of_the_library_plans_in_sync_with_the_defaults() {
         }
     }
 }
+
+/// ∫ (w² + w_floor²) τ₀² dt over [t0, t1] of a plan's arm reference: the turret's torque of
+/// perfect tracking weighted by the chassis' yaw rate (what the least-reaction blends minimise).
+fn turret_reaction(model: &RobotModel, plan: &Stage1Plan, t0: f64, t1: f64) -> f64 {
+    use firetwin::plan::turret_blend::YAW_RATE_FLOOR_RPS;
+    let dynamics = firetwin::robot::ArmDynamics::new(model, plan.config.payload_kg);
+    let n = 400;
+    let dt = (t1 - t0) / n as f64;
+    (0..n)
+        .map(|k| {
+            let t = t0 + (k as f64 + 0.5) * dt;
+            let j = plan.arm_reference(model, t).unwrap().joint;
+            let d = dynamics.evaluate(&j.q, &j.qd);
+            let tau0 = (d.m * j.qdd + d.c * j.qd)[0];
+            let w = plan.chassis_reference(t).w;
+            (w * w + YAW_RATE_FLOOR_RPS * YAW_RATE_FLOOR_RPS) * tau0 * tau0 * dt
+        })
+        .sum()
+}
+
+/// Least-reaction turret blends: every return and approach asks the turning chassis for no
+/// more of the turret's reaction than the quintic, the seams stay C², the arm is in its carry
+/// pose at rest at every K, and only the turret's reference differs from the quintic plan's.
+#[test]
+fn least_reaction_turret_blends_take_less_of_the_turning_chassis() {
+    use firetwin::plan::{LayoutConfig, TurretBlends};
+    let model = model();
+    let quintic = plan_20a(&model, ChassisStart::FromRest);
+    let cfg = Stage1Config {
+        layout: LayoutConfig {
+            turret_blends: TurretBlends::LeastReaction,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let shaped = Stage1Plan::new(&model, &CRIB_20A, &cfg).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(shaped.timing, quintic.timing);
+    let (mut before, mut after) = (0.0, 0.0);
+    for tm in &shaped.timing {
+        for (t0, t1) in [(tm.t_k, tm.t_pass_start), (tm.t_pass_end, tm.t_return_end)] {
+            let (q, s) = (
+                turret_reaction(&model, &quintic, t0, t1),
+                turret_reaction(&model, &shaped, t0, t1),
+            );
+            assert!(
+                s <= q,
+                "side {} [{t0:.2}, {t1:.2}] s: {s} > quintic {q}",
+                tm.side
+            );
+            before += q;
+            after += s;
+            let mid = 0.5 * (t0 + t1);
+            let (a, b) = (
+                quintic.arm_reference(&model, mid).unwrap().joint,
+                shaped.arm_reference(&model, mid).unwrap().joint,
+            );
+            for i in 1..4 {
+                assert_eq!((a.q[i], a.qd[i], a.qdd[i]), (b.q[i], b.qd[i], b.qdd[i]));
+            }
+        }
+    }
+    assert!(
+        after < 0.9 * before,
+        "reaction {after} against the quintic's {before}"
+    );
+    let eps = 1e-9;
+    for tm in &shaped.timing {
+        for t in [tm.t_k, tm.t_pass_start, tm.t_pass_end, tm.t_return_end] {
+            let (a, b) = (
+                shaped.arm_reference(&model, t - eps).unwrap().joint,
+                shaped.arm_reference(&model, t + eps).unwrap().joint,
+            );
+            assert!((a.q - b.q).norm() < 1e-7, "q jumps at {t}");
+            assert!((a.qd - b.qd).norm() < 1e-6, "q̇ jumps at {t}");
+            assert!((a.qdd - b.qdd).norm() < 1e-6, "q̈ jumps at {t}");
+        }
+    }
+    for k in &shaped.k[1..] {
+        let j = shaped.arm_reference(&model, k.t).unwrap().joint;
+        assert!(
+            (j.q - shaped.q_carry).norm() < 1e-9 && j.qd.norm() < 1e-9,
+            "{}",
+            k.name
+        );
+    }
+}

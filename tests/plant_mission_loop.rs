@@ -18,17 +18,20 @@
 //! 1.2 mm, nozzle max ≤ 15 mm on every axis.
 //!
 //! Not met, and why (measured, pinned below as regression bounds, not as validation):
-//! * e2 (28 mm; 15 mm on the straights): the slip model is quasi-static, but the chassis'
-//!   sideways speed rings (≈ ±35 mm/s around the model's, period ≈ 0.9 s) after each corner
-//!   entry and exit, so the chassis drifts ≈ 1–2 cm out and back in each corner; the same with
-//!   the arm held in its carry pose; raising the SMC's gains makes it worse (Q = 6…10:
-//!   30–35 mm).
+//! * e2 (29.0 mm; 15 mm on the straights): the turret swings while the chassis turns (every
+//!   return and approach runs in a corner), and its reaction moment takes part of the tracks'
+//!   friction, so the sideways speed leaves the slip model's (docs/lateral-error.md); with the
+//!   arm held in carry the lap's e2 is 2.9 mm. Least-reaction turret blends (`[stage1]
+//!   turret_blends`, the second test) take it to 22.7 mm. The first corner's inward drift,
+//!   taken while accelerating from rest, went with the run-up to cruise before it.
 //! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
 //! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
 
 use firetwin::control_loop::{run, ControlMetrics, RunLog, PAPER_20A};
 use firetwin::mission::{physics, Mission};
 use firetwin::plan::ArmPhase;
+use firetwin::robot::RobotModel;
+use firetwin::scenario::Scenario;
 
 /// Largest |e2| (m) and |e3| (rad) where the reference is straight (w_R = 0), and the
 /// largest |e3| during the passes.
@@ -227,4 +230,64 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         "nozzle mean error {:?} mm",
         a.mean_abs_mm
     );
+}
+
+/// The 20A scenario with `[stage1] turret_blends = "least_reaction"`.
+fn mission_20a_least_reaction() -> Mission {
+    let file = std::path::Path::new("scenarios/class_20a.toml");
+    let text = std::fs::read_to_string(file).expect("the shipped scenario")
+        + "\n[stage1]\nturret_blends = \"least_reaction\"\n";
+    let mut scenario = Scenario::parse(file, &text).expect("parses");
+    let model = RobotModel::load(scenario.urdf_path(file)).expect("the shipped URDF");
+    scenario
+        .load_slip_model(file, &text)
+        .expect("the slip model");
+    let scenario = scenario.validate(file).expect("valid");
+    Mission::from_parts(scenario, file, model).expect("plans")
+}
+
+/// The turret's least-reaction returns and approaches take less of the tracks' friction
+/// budget in the corners than the quintic ones: on the Rapier plant the 20A lap's max e2
+/// falls (29.0 → 22.7 mm measured, docs/lateral-error.md, session 9), with e1, e3 and the
+/// nozzle still within issue #13's figures.
+#[test]
+fn least_reaction_turret_blends_cut_the_lateral_error_on_the_physics_plant() {
+    let lap_metrics = |mission: &Mission| {
+        let mut plant = physics::plant(mission).expect("physics plant");
+        let log = run(
+            &mission.model,
+            mission.stage1.lap().expect("20A is a lap"),
+            &mission.physics_run_config,
+            &mut plant,
+        )
+        .expect("the physics loop runs");
+        assert!(plant.fault().is_none(), "{:?}", plant.fault());
+        log.metrics(&mission.model)
+    };
+    let quintic = lap_metrics(
+        &Mission::prepare(std::path::Path::new("scenarios/class_20a.toml"))
+            .expect("the shipped scenario"),
+    );
+    let shaped = lap_metrics(&mission_20a_least_reaction());
+    let (q, c) = (&quintic.chassis_tracking, &shaped.chassis_tracking);
+    println!(
+        "20A Rapier, quintic / least-reaction turret blends: max e1 {:.2} / {:.2} mm, e2 {:.2} / \
+         {:.2} mm, e3 {:.3} / {:.3}°",
+        q.max_e1_mm, c.max_e1_mm, q.max_e2_mm, c.max_e2_mm, q.max_e3_deg, c.max_e3_deg
+    );
+    assert!(c.max_e2_mm < q.max_e2_mm, "{c:?} against {q:?}");
+    let p = &PAPER_20A;
+    assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
+    let a = &shaped.arm_tracking;
+    assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
+    assert!(
+        a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x
+            && a.mean_abs_mm.y <= p.nozzle_mean_abs_mm.y
+            && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
+        "{:?}",
+        a.mean_abs_mm
+    );
+    for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
+        assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
+    }
 }

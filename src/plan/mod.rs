@@ -11,6 +11,7 @@
 //! | [`joint_ref`] | q_R, q̇_R, q̈_R from the chassis motion and the nozzle path (Fig. 10) |
 //! | [`stage1`] | the whole of Stage I around a crib: K1…K5, the arm timeline, the pre-run check |
 //! | [`tray`] | Stage I on a class B tray: the standoff from the reach, the sweeps over the liquid |
+//! | [`turret_blend`] | the turret's part of a return or approach shaped for least reaction on the turning chassis |
 //! | [`attack`] | Stage I's plan whichever the fire (lap or tray), as the mission sees it |
 //!
 //! Everything here is immutable once built and queried by time; nothing reads a plant. The
@@ -26,6 +27,7 @@ pub mod path;
 pub mod profile;
 pub mod stage1;
 pub mod tray;
+pub mod turret_blend;
 
 pub use attack::AttackPlan;
 pub use chassis::{ChassisPathConfig, ChassisReference, ChassisTrajectory};
@@ -40,3 +42,4 @@ pub use stage1::{
     Stage1Config, Stage1Plan,
 };
 pub use tray::{Cone, TrayPlan};
+pub use turret_blend::TurretBlends;

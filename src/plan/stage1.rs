@@ -37,9 +37,11 @@
 //! The carry pose is fixed in the chassis frame (q̇ = q̈ = 0). During the pass q_R, q̇_R, q̈_R
 //! come from the analytic IK and its exact derivatives ([`super::joint_ref`]) with the chassis
 //! reference motion compensated. The blends are quintics per joint that match q, q̇ and q̈ at
-//! both ends, so q_R is C² over the whole run. The chassis reference itself has continuous
-//! v̇_R and ẇ_R (sin² ramps, smoothstep curvature transitions), so q̈_R is continuous inside
-//! the pass as well.
+//! both ends, so q_R is C² over the whole run. With `[stage1] turret_blends =
+//! "least_reaction"` the turret's part of each return and approach also gets the change of
+//! [`super::turret_blend`], which vanishes with its rate and acceleration at both ends. The
+//! chassis reference itself has continuous v̇_R and ẇ_R (sin² ramps, smoothstep curvature
+//! transitions), so q̈_R is continuous inside the pass as well.
 
 use nalgebra::{Vector3, Vector4};
 use serde::{Deserialize, Serialize};
@@ -50,6 +52,7 @@ use super::footprint::Footprint;
 use super::joint_ref::{joint_reference, ChassisMotion, JointReference, NozzleTarget};
 use super::nozzle::{NozzlePass, PassConfig, PassPath};
 use super::profile::SpeedProfile;
+use super::turret_blend::{TurretBlends, TurretShaping};
 use crate::robot::kinematics::Q_NAMES;
 use crate::robot::{ArmDynamics, IkError, RobotModel, Unreachable};
 
@@ -90,6 +93,8 @@ pub struct LayoutConfig {
     /// Fast plan: what a placed pass keeps in hand of the arm's reach along its line, ahead
     /// and behind the nozzle, for the chassis' errors that the compensation takes up (m).
     pub reach_margin_m: f64,
+    /// The paper's plan: how the turret moves in the returns and approaches.
+    pub turret_blends: TurretBlends,
 }
 
 impl Default for LayoutConfig {
@@ -98,6 +103,7 @@ impl Default for LayoutConfig {
             plan: PlanKind::Paper,
             blend_s: 0.8,
             reach_margin_m: PASS_LEAD_MARGIN_M,
+            turret_blends: TurretBlends::default(),
         }
     }
 }
@@ -410,6 +416,8 @@ pub struct Stage1Plan {
     pub check: PlanCheck,
     approach: [Quintic; 4],
     retreat: [Quintic; 4],
+    approach_turret: [TurretShaping; 4],
+    retreat_turret: [TurretShaping; 4],
 }
 
 /// Fast plan: where one pass was placed, and the range its reach allowed (chassis time, s).
@@ -526,6 +534,46 @@ fn run_up_m(path: &super::path::ChassisPath, s_k1: f64, ramp_m: f64) -> f64 {
         }
     }
     0.0
+}
+
+/// The least-reaction change of the turret over `blend` ([`TurretShaping::least_reaction`]),
+/// or none where the shaped blend would leave a joint's range, rated speed or torque: the
+/// shaping never slows the plan.
+fn least_reaction_turret(
+    model: &RobotModel,
+    dynamics: &ArmDynamics,
+    chassis: &ChassisTrajectory,
+    blend: &Quintic,
+) -> TurretShaping {
+    let shaping = TurretShaping::least_reaction(
+        dynamics,
+        blend.t0,
+        blend.duration,
+        |t| blend.at(t),
+        |t| chassis.reference(t).w,
+    );
+    let mut check = PlanCheck {
+        samples: 0,
+        peak_qd: [0.0; 4],
+        peak_tau_ff: [0.0; 4],
+    };
+    let n = (blend.duration / CHECK_STEP_S).ceil() as usize;
+    let fits = (0..=n).all(|k| {
+        let t = blend.t0 + (k as f64 * CHECK_STEP_S).min(blend.duration);
+        let j = shaping.apply(t, blend.at(t));
+        model.limits.check(&j.q).is_ok()
+            && check
+                .joint_rates(model, &j, String::new, Vector3::zeros)
+                .is_ok()
+            && check
+                .joint_torques(model, dynamics, &j, String::new)
+                .is_ok()
+    });
+    if fits {
+        shaping
+    } else {
+        TurretShaping::none(blend.t0)
+    }
 }
 
 impl Stage1Plan {
@@ -751,6 +799,20 @@ impl Stage1Plan {
         let carry = JointReference::hold(q_carry);
         let mut approach = [Quintic::new(0.0, 1.0, &carry, &carry); 4];
         let mut retreat = approach;
+        // The turret's part of each return and approach (not of the fast plan's direct
+        // blends), shaped if the scenario asks.
+        let mut approach_turret = [TurretShaping::none(0.0); 4];
+        let mut retreat_turret = approach_turret;
+        let shape = config.layout.turret_blends == TurretBlends::LeastReaction && !direct;
+        let mut dynamics = ArmDynamics::new(model, config.payload_kg);
+        dynamics.gravity = config.gravity_mps2;
+        let shaped = |blend: &Quintic| {
+            if shape {
+                least_reaction_turret(model, &dynamics, &chassis, blend)
+            } else {
+                TurretShaping::none(blend.t0)
+            }
+        };
         for i in 0..4 {
             let ends = [timing[i].t_pass_start, timing[i].t_pass_end].map(|t| {
                 let target = passes[i].target(t);
@@ -769,6 +831,8 @@ impl Stage1Plan {
             let (start, end) = (start?, end?);
             approach[i] = Quintic::new(timing[i].t_k, timing[i].t_pass_start, &carry, &start);
             retreat[i] = Quintic::new(timing[i].t_pass_end, timing[i].t_return_end, &end, &carry);
+            approach_turret[i] = shaped(&approach[i]);
+            retreat_turret[i] = shaped(&retreat[i]);
             if direct && i > 0 {
                 // From the end of the last pass straight to this one's start, over both
                 // halves of the gap (K(i) is its middle).
@@ -799,6 +863,8 @@ impl Stage1Plan {
             },
             approach,
             retreat,
+            approach_turret,
+            retreat_turret,
         };
         plan.check = plan.verify(model)?;
         Ok(plan)
@@ -1027,6 +1093,7 @@ impl Stage1Plan {
             let t1 = t0 + shortest * (1.0 + 0.25 * quarter as f64);
             let end = self.retreat[3].at(t0);
             plan.retreat[3] = Quintic::new(t0, t1, &end, &JointReference::hold(q_end));
+            plan.retreat_turret[3] = TurretShaping::none(t0);
             plan.timing[3].t_return_end = t1;
             plan.k[4] = plan.landmark_at("K5", t1);
             plan.q_end = q_end;
@@ -1074,8 +1141,14 @@ impl Stage1Plan {
                 (JointReference::hold(self.q_end), None)
             }
             ArmPhase::Carry => (JointReference::hold(self.q_carry), None),
-            ArmPhase::Approach(i) => (self.approach[i - 1].at(t), None),
-            ArmPhase::Return(i) => (self.retreat[i - 1].at(t), None),
+            ArmPhase::Approach(i) => (
+                self.approach_turret[i - 1].apply(t, self.approach[i - 1].at(t)),
+                None,
+            ),
+            ArmPhase::Return(i) => (
+                self.retreat_turret[i - 1].apply(t, self.retreat[i - 1].at(t)),
+                None,
+            ),
             ArmPhase::Pass(i) => {
                 let target = self.passes[i - 1].target(t);
                 let motion = ChassisMotion::from(&self.chassis.reference(t));
