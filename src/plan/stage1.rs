@@ -5,15 +5,16 @@
 //! # Timeline
 //!
 //! ```text
-//! Home ──ramp──► K1 ─ side 1 ─► K2 ─ side 2 ─► K3 ─ side 3 ─► K4 ─ side 4 ─► K5 ──ramp──► stop
-//!        (arm in its carry pose)        one lap at cruise speed
+//! Home ──ramp──► run-up ──► K1 ─ side 1 ─► K2 ─ side 2 ─► K3 ─ side 3 ─► K4 ─ side 4 ─► K5 ──ramp──► stop
+//!        (arm in its carry pose)                  one lap at cruise speed
 //! ```
 //!
 //! The chassis runs one lap of the closed path at cruise speed from K1 to K5 (K5 is K1's place
 //! one lap later, where the mission sprays from the top). With [`ChassisStart::FromRest`] it
-//! starts at rest at Home, a ramp's length before K1; with [`ChassisStart::Cruise`] the
-//! reference starts at K1 already at cruise speed (the paper's Fig. 15 case). It ramps to
-//! rest after K5.
+//! starts at rest at Home and ramps to cruise speed on the last straight before K1 that holds
+//! the ramp whole, then runs up to K1 at cruise, so that it enters every corner at cruise
+//! speed; with [`ChassisStart::Cruise`] the reference starts at K1 already at cruise speed
+//! (the paper's Fig. 15 case). It ramps to rest after K5.
 //!
 //! On side i the arm leaves its carry pose at K(i), blends in joint space to the start of the
 //! pass, runs the pass in the world at the nozzle speed, and blends back to the carry pose,
@@ -36,9 +37,11 @@
 //! The carry pose is fixed in the chassis frame (q̇ = q̈ = 0). During the pass q_R, q̇_R, q̈_R
 //! come from the analytic IK and its exact derivatives ([`super::joint_ref`]) with the chassis
 //! reference motion compensated. The blends are quintics per joint that match q, q̇ and q̈ at
-//! both ends, so q_R is C² over the whole run. The chassis reference itself has continuous
-//! v̇_R and ẇ_R (sin² ramps, smoothstep curvature transitions), so q̈_R is continuous inside
-//! the pass as well.
+//! both ends, so q_R is C² over the whole run. With `[stage1] turret_blends =
+//! "least_reaction"` the turret's part of each return and approach also gets the change of
+//! [`super::turret_blend`], which vanishes with its rate and acceleration at both ends. The
+//! chassis reference itself has continuous v̇_R and ẇ_R (sin² ramps, smoothstep curvature
+//! transitions), so q̈_R is continuous inside the pass as well.
 
 use nalgebra::{Vector3, Vector4};
 use serde::{Deserialize, Serialize};
@@ -49,6 +52,7 @@ use super::footprint::Footprint;
 use super::joint_ref::{joint_reference, ChassisMotion, JointReference, NozzleTarget};
 use super::nozzle::{NozzlePass, PassConfig, PassPath};
 use super::profile::SpeedProfile;
+use super::turret_blend::{TurretBlends, TurretShaping};
 use crate::robot::kinematics::Q_NAMES;
 use crate::robot::{ArmDynamics, IkError, RobotModel, Unreachable};
 
@@ -56,7 +60,8 @@ use crate::robot::{ArmDynamics, IkError, RobotModel, Unreachable};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ChassisStart {
-    /// At rest at Home, reaching cruise speed exactly at K1.
+    /// At rest at Home, reaching cruise speed at K1; in the paper's plan already on the last
+    /// straight before K1 (the run-up), so that no corner is taken while it accelerates.
     #[default]
     FromRest,
     /// At K1, already at cruise speed (the paper's Fig. 15: "moving at constant velocity").
@@ -88,6 +93,8 @@ pub struct LayoutConfig {
     /// Fast plan: what a placed pass keeps in hand of the arm's reach along its line, ahead
     /// and behind the nozzle, for the chassis' errors that the compensation takes up (m).
     pub reach_margin_m: f64,
+    /// The paper's plan: how the turret moves in the returns and approaches.
+    pub turret_blends: TurretBlends,
 }
 
 impl Default for LayoutConfig {
@@ -96,6 +103,7 @@ impl Default for LayoutConfig {
             plan: PlanKind::Paper,
             blend_s: 0.8,
             reach_margin_m: PASS_LEAD_MARGIN_M,
+            turret_blends: TurretBlends::default(),
         }
     }
 }
@@ -408,6 +416,8 @@ pub struct Stage1Plan {
     pub check: PlanCheck,
     approach: [Quintic; 4],
     retreat: [Quintic; 4],
+    approach_turret: [TurretShaping; 4],
+    retreat_turret: [TurretShaping; 4],
 }
 
 /// Fast plan: where one pass was placed, and the range its reach allowed (chassis time, s).
@@ -495,6 +505,75 @@ fn pass_range(
             .map_or(0.0, |k| sign * k as f64 * OFFSET_STEP_S)
     };
     (reach(-1.0), reach(1.0))
+}
+
+/// How far before K1 the chassis reaches cruise speed (the run-up, m): the ramp from rest,
+/// `ramp_m` long, is put on the last straight before K1 that holds it whole, ending where
+/// that straight ends, so that the chassis enters every corner at cruise. The slip model is
+/// identified on steady circles and has no term for the forward acceleration: accelerating
+/// from rest through the 20A crib's first corner the chassis drifted 29 mm inwards
+/// (docs/lateral-error.md). 0 where no straight holds the ramp (K1's own straight does, or
+/// the path has none).
+fn run_up_m(path: &super::path::ChassisPath, s_k1: f64, ramp_m: f64) -> f64 {
+    const STEP_M: f64 = 0.01;
+    let straight = |s: f64| {
+        let p = path.at(s);
+        p.curvature == 0.0 && p.dcurvature_ds == 0.0
+    };
+    let steps = (path.perimeter / STEP_M).ceil() as usize;
+    // Walking back from K1: where the current straight's forward end lies before K1.
+    let mut straight_end: Option<usize> = None;
+    for k in 0..steps {
+        if straight(s_k1 - k as f64 * STEP_M) {
+            let end = *straight_end.get_or_insert(k);
+            if (k - end) as f64 * STEP_M >= ramp_m {
+                return end as f64 * STEP_M;
+            }
+        } else {
+            straight_end = None;
+        }
+    }
+    0.0
+}
+
+/// The least-reaction change of the turret over `blend` ([`TurretShaping::least_reaction`]),
+/// or none where the shaped blend would leave a joint's range, rated speed or torque: the
+/// shaping never slows the plan.
+fn least_reaction_turret(
+    model: &RobotModel,
+    dynamics: &ArmDynamics,
+    chassis: &ChassisTrajectory,
+    blend: &Quintic,
+) -> TurretShaping {
+    let shaping = TurretShaping::least_reaction(
+        dynamics,
+        blend.t0,
+        blend.duration,
+        |t| blend.at(t),
+        |t| chassis.reference(t).w,
+    );
+    let mut check = PlanCheck {
+        samples: 0,
+        peak_qd: [0.0; 4],
+        peak_tau_ff: [0.0; 4],
+    };
+    let n = (blend.duration / CHECK_STEP_S).ceil() as usize;
+    let fits = (0..=n).all(|k| {
+        let t = blend.t0 + (k as f64 * CHECK_STEP_S).min(blend.duration);
+        let j = shaping.apply(t, blend.at(t));
+        model.limits.check(&j.q).is_ok()
+            && check
+                .joint_rates(model, &j, String::new, Vector3::zeros)
+                .is_ok()
+            && check
+                .joint_torques(model, dynamics, &j, String::new)
+                .is_ok()
+    });
+    if fits {
+        shaping
+    } else {
+        TurretShaping::none(blend.t0)
+    }
 }
 
 impl Stage1Plan {
@@ -621,18 +700,25 @@ impl Stage1Plan {
         // After K5 the chassis stops where the top spray follows: a ramp's length after where
         // K5 would be with side 1's shortest approach (a longer one moves K1 and K5 back).
         let run_on = v * (approach_s[0] - pass_cfg.approach_s);
+        let ramp_m =
+            SpeedProfile::new(v, config.chassis.max_accel_mps2, 0.0, from_rest).ramp_up_m();
+        let run_up = if from_rest {
+            run_up_m(path, s_k1, ramp_m)
+        } else {
+            0.0
+        };
         let profile = SpeedProfile::new(
             v,
             config.chassis.max_accel_mps2,
-            perimeter + run_on,
+            run_up + perimeter + run_on,
             from_rest,
         );
         let chassis = ChassisTrajectory {
-            s_start: s_k1 - profile.ramp_up_m(),
+            s_start: s_k1 - run_up - profile.ramp_up_m(),
             path: path.clone(),
             profile,
         };
-        let t_k1 = profile.ramp_up_s;
+        let t_k1 = profile.ramp_up_s + run_up / v;
         let t_at = |s: f64| t_k1 + (s - s_k1) / v;
         let landmark = |name: String, s: f64| {
             let r = chassis.reference(t_at(s));
@@ -713,6 +799,20 @@ impl Stage1Plan {
         let carry = JointReference::hold(q_carry);
         let mut approach = [Quintic::new(0.0, 1.0, &carry, &carry); 4];
         let mut retreat = approach;
+        // The turret's part of each return and approach (not of the fast plan's direct
+        // blends), shaped if the scenario asks.
+        let mut approach_turret = [TurretShaping::none(0.0); 4];
+        let mut retreat_turret = approach_turret;
+        let shape = config.layout.turret_blends == TurretBlends::LeastReaction && !direct;
+        let mut dynamics = ArmDynamics::new(model, config.payload_kg);
+        dynamics.gravity = config.gravity_mps2;
+        let shaped = |blend: &Quintic| {
+            if shape {
+                least_reaction_turret(model, &dynamics, &chassis, blend)
+            } else {
+                TurretShaping::none(blend.t0)
+            }
+        };
         for i in 0..4 {
             let ends = [timing[i].t_pass_start, timing[i].t_pass_end].map(|t| {
                 let target = passes[i].target(t);
@@ -731,6 +831,8 @@ impl Stage1Plan {
             let (start, end) = (start?, end?);
             approach[i] = Quintic::new(timing[i].t_k, timing[i].t_pass_start, &carry, &start);
             retreat[i] = Quintic::new(timing[i].t_pass_end, timing[i].t_return_end, &end, &carry);
+            approach_turret[i] = shaped(&approach[i]);
+            retreat_turret[i] = shaped(&retreat[i]);
             if direct && i > 0 {
                 // From the end of the last pass straight to this one's start, over both
                 // halves of the gap (K(i) is its middle).
@@ -761,6 +863,8 @@ impl Stage1Plan {
             },
             approach,
             retreat,
+            approach_turret,
+            retreat_turret,
         };
         plan.check = plan.verify(model)?;
         Ok(plan)
@@ -989,6 +1093,7 @@ impl Stage1Plan {
             let t1 = t0 + shortest * (1.0 + 0.25 * quarter as f64);
             let end = self.retreat[3].at(t0);
             plan.retreat[3] = Quintic::new(t0, t1, &end, &JointReference::hold(q_end));
+            plan.retreat_turret[3] = TurretShaping::none(t0);
             plan.timing[3].t_return_end = t1;
             plan.k[4] = plan.landmark_at("K5", t1);
             plan.q_end = q_end;
@@ -1036,8 +1141,14 @@ impl Stage1Plan {
                 (JointReference::hold(self.q_end), None)
             }
             ArmPhase::Carry => (JointReference::hold(self.q_carry), None),
-            ArmPhase::Approach(i) => (self.approach[i - 1].at(t), None),
-            ArmPhase::Return(i) => (self.retreat[i - 1].at(t), None),
+            ArmPhase::Approach(i) => (
+                self.approach_turret[i - 1].apply(t, self.approach[i - 1].at(t)),
+                None,
+            ),
+            ArmPhase::Return(i) => (
+                self.retreat_turret[i - 1].apply(t, self.retreat[i - 1].at(t)),
+                None,
+            ),
             ArmPhase::Pass(i) => {
                 let target = self.passes[i - 1].target(t);
                 let motion = ChassisMotion::from(&self.chassis.reference(t));
