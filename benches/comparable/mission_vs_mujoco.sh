@@ -4,10 +4,11 @@
 #     benches/comparable/mission_vs_mujoco.sh [RUNS]
 # Prints each run and the ratio of the mission's real-time factor to MuJoCo's (the issue's
 # figure: ≥ 0.4 now, 1 the long-term aim). Build first: cargo build --release.
+# FIRETWIN_BIN=PATH measures another build of firetwin against the same MuJoCo loop.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 runs=${1:-3}
-bin=target/release/firetwin
+bin=${FIRETWIN_BIN:-target/release/firetwin}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for i in $(seq 1 "$runs"); do
