@@ -21,7 +21,7 @@ CALLERS = OrderedDict(
     [
         ("anticipated sideslip (the controllers' look ahead along trajectory II)",
          ["SideslipFeedForward::anticipating"]),
-        ("camera (thermal frames, hot spots)", ["ThermalCamera::capture", "detect_flames"]),
+        ("camera (thermal frames, hot spots)", ["ThermalCamera::capture", "ThermalCamera::trace", "ThermalCamera::shade", "detect_flames"]),
         ("fire deposit (spray rays)", ["FireField>::deposit"]),
     ]
 )
