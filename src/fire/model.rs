@@ -55,7 +55,9 @@ calibration! {
         pub dry_kg_m2: f64,
         /// Rays cast per [`FireField::deposit`](super::FireField::deposit) call (numerical
         /// resolution of the cone; the pattern rotates from call to call, so the time average
-        /// converges much faster than one call's). Default 256.
+        /// converges much faster than one call's). Default 128: by a convergence test on every
+        /// shipped scenario (BENCHMARKS.md), 512, 256 and 128 rays give the same verdicts and
+        /// the agent on the fire to 0.1 %, 64 turns the model-only 20A run to a fail.
         pub spray_rays: u32,
         /// Preburn before attack (s), informational for the mission: the field starts fully
         /// involved, as after the preburn. A: 480 s (about 8 min), B: 60 s (1–2 min).
@@ -81,7 +83,7 @@ pub const CLASS_A_CALIBRATION: FireModel = FireModel {
     reignite_intensity: 0.3,
     regrowth_time_s: 20.0,
     dry_kg_m2: 1e-4,
-    spray_rays: 256,
+    spray_rays: 128,
     preburn_s: 480.0,
     hold_s: 180.0,
 };
@@ -103,7 +105,7 @@ pub const CLASS_B_CALIBRATION: FireModel = FireModel {
     reignite_intensity: 0.3,
     regrowth_time_s: 3.0,
     dry_kg_m2: 1e-4,
-    spray_rays: 256,
+    spray_rays: 128,
     preburn_s: 60.0,
     hold_s: 0.0,
 };
