@@ -162,6 +162,20 @@ fn table(model: &ControlMetrics, phys: &ControlMetrics, ms: (f64, f64, f64), ps:
     );
 }
 
+/// Stage I's lap of `mission` on the Rapier plant, which must end without a fault.
+fn physics_lap(mission: &Mission) -> RunLog {
+    let mut plant = physics::plant(mission).expect("physics plant");
+    let log = run(
+        &mission.model,
+        mission.stage1.lap().expect("20A is a lap"),
+        &mission.physics_run_config,
+        &mut plant,
+    )
+    .expect("the physics loop runs");
+    assert!(plant.fault().is_none(), "{:?}", plant.fault());
+    log
+}
+
 #[test]
 fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     let mission = Mission::prepare(std::path::Path::new("scenarios/class_20a.toml"))
@@ -176,17 +190,9 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     )
     .expect("the model-only loop runs");
     let model_wall = t0.elapsed().as_secs_f64();
-    let mut plant = physics::plant(&mission).expect("physics plant");
     let t0 = std::time::Instant::now();
-    let log = run(
-        &mission.model,
-        mission.stage1.lap().expect("20A is a lap"),
-        &mission.physics_run_config,
-        &mut plant,
-    )
-    .expect("the physics loop runs");
+    let log = physics_lap(&mission);
     let wall = t0.elapsed().as_secs_f64();
-    assert!(plant.fault().is_none(), "{:?}", plant.fault());
     let sim_s = log.samples.last().map_or(0.0, |s| s.t);
     println!(
         "── 20A Stage I: {sim_s:.2} s simulated; model-only {model_wall:.2} s wall ({:.0}× real \
@@ -252,18 +258,7 @@ fn mission_20a_least_reaction() -> Mission {
 /// nozzle still within issue #13's figures.
 #[test]
 fn least_reaction_turret_blends_cut_the_lateral_error_on_the_physics_plant() {
-    let lap_metrics = |mission: &Mission| {
-        let mut plant = physics::plant(mission).expect("physics plant");
-        let log = run(
-            &mission.model,
-            mission.stage1.lap().expect("20A is a lap"),
-            &mission.physics_run_config,
-            &mut plant,
-        )
-        .expect("the physics loop runs");
-        assert!(plant.fault().is_none(), "{:?}", plant.fault());
-        log.metrics(&mission.model)
-    };
+    let lap_metrics = |mission: &Mission| physics_lap(mission).metrics(&mission.model);
     let quintic = lap_metrics(
         &Mission::prepare(std::path::Path::new("scenarios/class_20a.toml"))
             .expect("the shipped scenario"),
