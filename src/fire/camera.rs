@@ -447,20 +447,22 @@ pub fn detect_flames_in_frames(
     let mut fused = first.clone();
     let mut readings: Vec<(f64, f64)> = Vec::with_capacity(frames.len());
     for (k, t) in fused.temp_k.iter_mut().enumerate() {
-        // Most pixels read below the threshold: their mean first, without the fit.
-        let (mut valid, mut sum) = (0usize, 0.0f64);
-        for f in frames {
-            let x = f.temp_k[k];
-            if !x.is_nan() {
-                valid += 1;
-                sum += x as f64;
+        // The valid readings' means first: most pixels read below the threshold and need no fit.
+        let (mut n, mut sum_x, mut sum_y) = (0usize, 0.0f64, 0.0f64);
+        for (j, f) in frames.iter().enumerate() {
+            let y = f.temp_k[k];
+            if !y.is_nan() {
+                n += 1;
+                sum_x += j as f64;
+                sum_y += y as f64;
             }
         }
-        if valid < 3 {
+        if n < 3 {
             *t = f32::NAN;
             continue;
         }
-        if sum / valid as f64 <= opts.threshold_k {
+        let (mx, my) = (sum_x / n as f64, sum_y / n as f64);
+        if my <= opts.threshold_k {
             *t = fused.ambient_k as f32;
             continue;
         }
@@ -472,19 +474,6 @@ pub fn detect_flames_in_frames(
                 .filter(|(_, f)| !f.temp_k[k].is_nan())
                 .map(|(j, f)| (j as f64, f.temp_k[k] as f64)),
         );
-        let n = readings.len() as f64;
-        if readings.len() < 3 {
-            *t = f32::NAN;
-            continue;
-        }
-        let (mx, my) = (
-            readings.iter().map(|r| r.0).sum::<f64>() / n,
-            readings.iter().map(|r| r.1).sum::<f64>() / n,
-        );
-        if my <= opts.threshold_k {
-            *t = fused.ambient_k as f32;
-            continue;
-        }
         let sxx: f64 = readings.iter().map(|r| (r.0 - mx).powi(2)).sum();
         let sxy: f64 = readings.iter().map(|r| (r.0 - mx) * (r.1 - my)).sum();
         let slope = sxy / sxx;

@@ -8,8 +8,9 @@
 //! joint is within [`ENGAGE_MARGIN_RAD`] of it, or past it: the motion is that of every limit
 //! on.
 
-use super::arm::paper_state;
+use super::arm::joint_state;
 use super::world::{ArmHandles, World};
+use crate::robot::coords;
 use rapier3d::prelude::JointAxesMask;
 
 /// How near its limit a joint must be for the limit to be on (rad). Any margin ≥ 0 gives the
@@ -24,7 +25,8 @@ fn near_limit(q: f64, [lo, hi]: [f64; 2]) -> bool {
 
 /// Switches each arm limit on or off for the next step by where its joint is now.
 pub(crate) fn engage_near(world: &mut World, arm: &ArmHandles) {
-    for (handle, range) in arm.joints.iter().zip(arm.limits) {
+    let (u, _) = joint_state(world, arm);
+    for (i, (handle, range)) in arm.joints.iter().zip(arm.limits).enumerate() {
         let Some(range) = range else {
             continue;
         };
@@ -33,14 +35,12 @@ pub(crate) fn engage_near(world: &mut World, arm: &ArmHandles) {
             .get_mut(*handle)
             .expect("arm joint in the world");
         let joint = &mut mb.link_mut(id).expect("arm link").joint;
-        // A revolute joint's one coordinate is its rotation about the frame's x axis.
-        let near = near_limit(joint.coords()[3] as f64, range);
-        if joint.data.limit_axes.contains(JointAxesMask::ANG_X) != near {
-            joint.data.limit_axes.set(JointAxesMask::ANG_X, near);
-        }
+        joint
+            .data
+            .limit_axes
+            .set(JointAxesMask::ANG_X, near_limit(u[i], range));
     }
-    let (q, _, _) = paper_state(world, arm);
-    let near = near_limit(q[2], arm.stop_range);
+    let near = near_limit(coords::from_urdf(&u)[2], arm.stop_range);
     let enabled = world
         .impulse_joints
         .get(arm.stop_joint)
