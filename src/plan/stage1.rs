@@ -143,6 +143,15 @@ pub struct Stage1Config {
     pub gravity_mps2: f64,
 }
 
+impl Stage1Config {
+    /// The arm's dynamics the plan is checked with: the payload at the nozzle, the gravity.
+    pub fn dynamics(&self, model: &RobotModel) -> ArmDynamics {
+        let mut dynamics = ArmDynamics::new(model, self.payload_kg);
+        dynamics.gravity = self.gravity_mps2;
+        dynamics
+    }
+}
+
 impl Default for Stage1Config {
     fn default() -> Self {
         Self {
@@ -320,7 +329,7 @@ impl Quintic {
 }
 
 /// Peak values met by the pre-run check.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct PlanCheck {
     pub samples: usize,
     /// max |q̇_R| per joint (rad/s).
@@ -552,11 +561,7 @@ fn least_reaction_turret(
         |t| blend.at(t),
         |t| chassis.reference(t).w,
     );
-    let mut check = PlanCheck {
-        samples: 0,
-        peak_qd: [0.0; 4],
-        peak_tau_ff: [0.0; 4],
-    };
+    let mut check = PlanCheck::default();
     let n = (blend.duration / CHECK_STEP_S).ceil() as usize;
     let fits = (0..=n).all(|k| {
         let t = blend.t0 + (k as f64 * CHECK_STEP_S).min(blend.duration);
@@ -804,8 +809,7 @@ impl Stage1Plan {
         let mut approach_turret = [TurretShaping::none(0.0); 4];
         let mut retreat_turret = approach_turret;
         let shape = config.layout.turret_blends == TurretBlends::LeastReaction && !direct;
-        let mut dynamics = ArmDynamics::new(model, config.payload_kg);
-        dynamics.gravity = config.gravity_mps2;
+        let dynamics = config.dynamics(model);
         let shaped = |blend: &Quintic| {
             if shape {
                 least_reaction_turret(model, &dynamics, &chassis, blend)
@@ -856,11 +860,7 @@ impl Stage1Plan {
             q_carry,
             q_end: q_carry,
             pass_offsets_s: None,
-            check: PlanCheck {
-                samples: 0,
-                peak_qd: [0.0; 4],
-                peak_tau_ff: [0.0; 4],
-            },
+            check: PlanCheck::default(),
             approach,
             retreat,
             approach_turret,
@@ -1270,8 +1270,7 @@ impl Stage1Plan {
 
     /// Samples the arm reference every [`CHECK_STEP_S`] and at every seam.
     fn verify(&self, model: &RobotModel) -> Result<PlanCheck, PlanError> {
-        let mut dynamics = ArmDynamics::new(model, self.config.payload_kg);
-        dynamics.gravity = self.config.gravity_mps2;
+        let dynamics = self.config.dynamics(model);
         let base = Vector3::from(model.chassis.arm_base);
         let mut times: Vec<f64> = Vec::new();
         let n = (self.duration() / CHECK_STEP_S).ceil() as usize;
@@ -1281,8 +1280,7 @@ impl Stage1Plan {
         }
         let mut check = PlanCheck {
             samples: times.len(),
-            peak_qd: [0.0; 4],
-            peak_tau_ff: [0.0; 4],
+            ..PlanCheck::default()
         };
         for &t in &times {
             let sample_err = |sample: Option<&ArmSample>, source: IkError| {

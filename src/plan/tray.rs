@@ -77,7 +77,7 @@ use super::stage1::{
     ArmPhase, ArmSample, Landmark, PlanCheck, Quintic, Stage1Config, CHECK_STEP_S,
 };
 use crate::fire::{HitTarget, TestFire};
-use crate::robot::{ArmDynamics, IkError, RobotModel};
+use crate::robot::{IkError, RobotModel};
 
 /// Height of the nozzle point P above the tray's rim during the sweeps (m). Design choice:
 /// the jet's lower edge clears the near rim, and the jet still strikes the liquid at a
@@ -524,11 +524,7 @@ impl TrayPlan {
                 far_rim_reached,
                 coverage: 0.0,
                 k: [landmark("K1", 0.0), landmark("K2", t_end)],
-                check: PlanCheck {
-                    samples: 0,
-                    peak_qd: [0.0; 4],
-                    peak_tau_ff: [0.0; 4],
-                },
+                check: PlanCheck::default(),
                 turns,
             };
             plan.check = plan.verify(model, rim)?;
@@ -605,8 +601,7 @@ impl TrayPlan {
     /// Samples the plan every [`CHECK_STEP_S`] and at every seam: joint limits, rated speeds,
     /// the effort of perfect tracking, the nozzle's speed, and P above the rim.
     fn verify(&self, model: &RobotModel, rim_z: f64) -> Result<PlanCheck, PlanError> {
-        let mut dynamics = ArmDynamics::new(model, self.config.payload_kg);
-        dynamics.gravity = self.config.gravity_mps2;
+        let dynamics = self.config.dynamics(model);
         let n = (self.duration() / CHECK_STEP_S).ceil() as usize;
         let mut times: Vec<f64> = (0..=n)
             .map(|i| (i as f64 * CHECK_STEP_S).min(self.duration()))
@@ -616,8 +611,7 @@ impl TrayPlan {
         }
         let mut check = PlanCheck {
             samples: times.len(),
-            peak_qd: [0.0; 4],
-            peak_tau_ff: [0.0; 4],
+            ..PlanCheck::default()
         };
         let v_max = self.nozzle_speed_mps;
         for &t in &times {
