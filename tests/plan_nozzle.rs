@@ -573,3 +573,70 @@ fn least_reaction_turret_blends_take_less_of_the_turning_chassis() {
         );
     }
 }
+
+/// `[stage1] passes = "long_sides"`: the crib's ends get no pass and the arm rests in its
+/// carry pose over their whole edges (K2 → K3, K4 → K5), so that no blend swings the turret
+/// in the ends' corners; the lap, K1…K5 and the long sides' arm reference are the four-pass
+/// plan's.
+#[test]
+fn long_side_passes_rest_the_arm_in_carry_over_the_ends() {
+    use firetwin::plan::{LayoutConfig, PassSides};
+    let model = model();
+    let four = plan_20a(&model, ChassisStart::FromRest);
+    let cfg = Stage1Config {
+        layout: LayoutConfig {
+            passes: PassSides::LongSides,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let long = Stage1Plan::new(&model, &CRIB_20A, &cfg).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(long.k, four.k);
+    assert_eq!(
+        (long.speed_mps, long.time_scale),
+        (four.speed_mps, four.time_scale)
+    );
+    for i in [0, 2] {
+        assert_eq!(long.timing[i], four.timing[i]);
+    }
+    assert!(!long.timing[1].sprayed && !long.timing[3].sprayed);
+    let over_an_end = |t: f64| {
+        (long.k[1].t..=long.k[2].t).contains(&t) || (long.k[3].t..=long.k[4].t).contains(&t)
+    };
+    let n = (long.duration() / 0.005).ceil() as usize;
+    let mut carried = 0;
+    for k in 0..=n {
+        let t = (k as f64 * 0.005).min(long.duration());
+        let a = long.arm_reference(&model, t).unwrap();
+        if over_an_end(t) {
+            assert_eq!(a.phase, ArmPhase::Carry, "t = {t}");
+            let j = a.joint;
+            assert!(
+                j.q == long.q_carry && j.qd.norm() == 0.0 && j.qdd.norm() == 0.0,
+                "t = {t}: {j:?}"
+            );
+            carried += 1;
+        } else {
+            let b = four.arm_reference(&model, t).unwrap();
+            assert_eq!((a.phase, a.joint), (b.phase, b.joint), "t = {t}");
+        }
+    }
+    // The two ends' edges, 2.42 s each on this crib.
+    assert!(carried as f64 * 0.005 > 4.8, "{carried} samples in carry");
+}
+
+#[test]
+fn long_side_passes_are_refused_on_the_fast_plan_naming_the_key() {
+    use firetwin::plan::{LayoutConfig, PassSides, PlanKind};
+    let model = model();
+    let cfg = Stage1Config {
+        layout: LayoutConfig {
+            plan: PlanKind::Fast,
+            passes: PassSides::LongSides,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let err = Stage1Plan::new(&model, &CRIB_20A, &cfg).expect_err("refused");
+    assert!(err.to_string().contains("stage1.passes"), "{err}");
+}

@@ -22,8 +22,10 @@
 //!   return and approach runs in a corner), and its reaction moment takes part of the tracks'
 //!   friction, so the sideways speed leaves the slip model's (docs/lateral-error.md); with the
 //!   arm held in carry the lap's e2 is 2.9 mm. Least-reaction turret blends (`[stage1]
-//!   turret_blends`, the second test) take it to 22.7 mm. The first corner's inward drift,
-//!   taken while accelerating from rest, went with the run-up to cruise before it.
+//!   turret_blends`, the second test) take it to 22.7 mm; with no passes on the crib's ends
+//!   as well (`[stage1] passes = "long_sides"`, the third test) to 4.4 mm, within the issue's
+//!   5 mm. The first corner's inward drift, taken while accelerating from rest, went with
+//!   the run-up to cruise before it.
 //! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
 //! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
 
@@ -240,9 +242,13 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
 
 /// The 20A scenario with `[stage1] turret_blends = "least_reaction"`.
 fn mission_20a_least_reaction() -> Mission {
+    mission_20a_with_stage1("turret_blends = \"least_reaction\"\n")
+}
+
+/// The 20A scenario with `keys` in its `[stage1]` table.
+fn mission_20a_with_stage1(keys: &str) -> Mission {
     let file = std::path::Path::new("scenarios/class_20a.toml");
-    let text = std::fs::read_to_string(file).expect("the shipped scenario")
-        + "\n[stage1]\nturret_blends = \"least_reaction\"\n";
+    let text = std::fs::read_to_string(file).expect("the shipped scenario") + "\n[stage1]\n" + keys;
     let mut scenario = Scenario::parse(file, &text).expect("parses");
     let model = RobotModel::load(scenario.urdf_path(file)).expect("the shipped URDF");
     scenario
@@ -274,6 +280,40 @@ fn least_reaction_turret_blends_cut_the_lateral_error_on_the_physics_plant() {
     let p = &PAPER_20A;
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     let a = &shaped.arm_tracking;
+    assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
+    assert!(
+        a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x
+            && a.mean_abs_mm.y <= p.nozzle_mean_abs_mm.y
+            && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
+        "{:?}",
+        a.mean_abs_mm
+    );
+    for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
+        assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
+    }
+}
+
+/// Issue #13's max e2 ≤ 5 mm on the Rapier plant: with passes on the long sides only
+/// (`[stage1] passes = "long_sides"`, the arm in its carry pose over the ends' edges, where
+/// the chassis turns almost all the time) no blend reverses the turret in the ends' corners,
+/// and the least-reaction shaping puts the long sides' turret swings where the chassis' turn
+/// starts and ends (measured 4.41 mm against 29.0 shipped and 15.7 with quintic blends,
+/// docs/lateral-error.md, session 10), with e1, e3 and the nozzle within issue #13's figures.
+#[test]
+fn long_side_passes_with_least_reaction_blends_hold_e2_within_5_mm_on_the_physics_plant() {
+    let mission =
+        mission_20a_with_stage1("passes = \"long_sides\"\nturret_blends = \"least_reaction\"\n");
+    let m = physics_lap(&mission).metrics(&mission.model);
+    let (c, a) = (&m.chassis_tracking, &m.arm_tracking);
+    println!(
+        "20A Rapier, long-side passes, least-reaction blends: max e1 {:.2} mm, e2 {:.2} mm, e3 \
+         {:.3}°, nozzle mean {:?} mm, max {:?} mm",
+        c.max_e1_mm, c.max_e2_mm, c.max_e3_deg, a.mean_abs_mm, a.max_abs_mm
+    );
+    let p = &PAPER_20A;
+    assert!(c.max_e2_mm <= 5.0, "{c:?}");
+    assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
+    // Both long passes run: 2 × 1.714 s at 1 kHz.
     assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
     assert!(
         a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x

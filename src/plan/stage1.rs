@@ -22,7 +22,9 @@
 //! every edge. The pass is centred in time on the chassis passing the middle of side i's
 //! straight (abeam the middle of the face), which keeps the nozzle's reach from the turret
 //! symmetric. The blends last at least `approach_s` and `return_s`; the time left between two
-//! passes is shared between them. The lap runs at the scenario's chassis speed, or slower
+//! passes is shared between them. With `[stage1] passes = "long_sides"` ([`PassSides`]) the
+//! crib's ends (sides 2 and 4) get no pass and the arm stays in its carry pose from K2 to K3
+//! and from K4 to K5. The lap runs at the scenario's chassis speed, or slower
 //! where a small fire's short side leaves too little time for the shortest blends and the
 //! half passes either side of its corner. Edge i is K(i) → K(i+1); Stage I is K1 → K5,
 //! exactly one lap at cruise speed.
@@ -82,6 +84,22 @@ pub enum PlanKind {
     Fast,
 }
 
+/// Which sides of the crib the paper's plan sweeps with a pass (scenario `[stage1] passes`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PassSides {
+    /// A pass on each of the four sides, the arm in its carry pose at every K (the paper's).
+    #[default]
+    EverySide,
+    /// Passes on the long sides 1 and 3 only; the arm rests in its carry pose over the edges
+    /// of the crib's ends (K2 → K3, K4 → K5), which on a small crib are almost all corner.
+    /// Their approaches and returns are what reverses the turret while the chassis turns
+    /// hardest (docs/lateral-error.md, session 10). The lap, its speed, K1…K5 and the long
+    /// sides' blends are the four-pass plan's; the ends are then sprayed only from the carry
+    /// pose and the long passes' ends.
+    LongSides,
+}
+
 /// `[stage1]`: the plan's timeline and the fast plan's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -95,6 +113,8 @@ pub struct LayoutConfig {
     pub reach_margin_m: f64,
     /// The paper's plan: how the turret moves in the returns and approaches.
     pub turret_blends: TurretBlends,
+    /// The paper's plan: which sides get a pass.
+    pub passes: PassSides,
 }
 
 impl Default for LayoutConfig {
@@ -104,6 +124,7 @@ impl Default for LayoutConfig {
             blend_s: 0.8,
             reach_margin_m: PASS_LEAD_MARGIN_M,
             turret_blends: TurretBlends::default(),
+            passes: PassSides::default(),
         }
     }
 }
@@ -122,6 +143,13 @@ impl LayoutConfig {
                 field: "stage1.reach_margin_m",
                 value: self.reach_margin_m,
                 expected: "a distance in [0, 1] m",
+            });
+        }
+        if self.passes != PassSides::EverySide && self.plan != PlanKind::Paper {
+            return Err(PlanError::Layout {
+                problem: "stage1.passes = \"long_sides\" is a setting of the paper's plan; the \
+                          fast plan places a pass on every side (set stage1.plan = \"paper\")"
+                    .into(),
             });
         }
         Ok(())
@@ -246,6 +274,9 @@ pub struct SideTiming {
     pub t_pass_end: f64,
     /// Back in the carry pose.
     pub t_return_end: f64,
+    /// Whether the side gets its pass ([`PassSides`]); a side without one has all four
+    /// times at K(side), and the arm rests in its carry pose until the next K.
+    pub sprayed: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -545,6 +576,21 @@ fn run_up_m(path: &super::path::ChassisPath, s_k1: f64, ramp_m: f64) -> f64 {
     0.0
 }
 
+/// [`PassSides::LongSides`]'s arm timeline from the four-pass one: sides 2 and 4 lose their
+/// pass, and the arm rests in its carry pose over their whole edges (K2 → K3, K4 → K5).
+fn long_sides_timing(mut timing: [SideTiming; 4]) -> [SideTiming; 4] {
+    for tm in timing.iter_mut().skip(1).step_by(2) {
+        *tm = SideTiming {
+            t_pass_start: tm.t_k,
+            t_pass_end: tm.t_k,
+            t_return_end: tm.t_k,
+            sprayed: false,
+            ..*tm
+        };
+    }
+    timing
+}
+
 /// The least-reaction change of the turret over `blend` ([`TurretShaping::least_reaction`]),
 /// or none where the shaped blend would leave a joint's range, rated speed or torque: the
 /// shaping never slows the plan.
@@ -753,6 +799,7 @@ impl Stage1Plan {
             t_pass_start: passes[i].t_start,
             t_pass_end: passes[i].t_end(),
             t_return_end: k[i + 1].t,
+            sprayed: true,
         });
         for i in 0..4 {
             let shortest_return = timing[i].t_pass_end + pass_cfg.return_s;
@@ -765,6 +812,10 @@ impl Stage1Plan {
                 });
             }
         }
+        let timing = match config.layout.passes {
+            PassSides::EverySide => timing,
+            PassSides::LongSides => long_sides_timing(timing),
+        };
 
         Self::assemble(
             model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, false,
@@ -818,6 +869,11 @@ impl Stage1Plan {
             }
         };
         for i in 0..4 {
+            if !timing[i].sprayed {
+                // No pass: the arm rests in its carry pose, and the side's blends (carry to
+                // carry) are never asked for.
+                continue;
+            }
             let ends = [timing[i].t_pass_start, timing[i].t_pass_end].map(|t| {
                 let target = passes[i].target(t);
                 let motion = ChassisMotion::from(&chassis.reference(t));
@@ -1016,6 +1072,7 @@ impl Stage1Plan {
                 t_pass_start: passes[i].t_start,
                 t_pass_end: passes[i].t_end(),
                 t_return_end: t_k[i + 1],
+                sprayed: true,
             });
             let mut plan = Self::assemble(
                 model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, true,
@@ -1115,7 +1172,7 @@ impl Stage1Plan {
 
     /// Which part of trajectory I is active at time t.
     pub fn phase(&self, t: f64) -> ArmPhase {
-        for tm in &self.timing {
+        for tm in self.timing.iter().filter(|tm| tm.sprayed) {
             if t >= tm.t_k && t < tm.t_pass_start {
                 return ArmPhase::Approach(tm.side);
             }
