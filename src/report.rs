@@ -412,24 +412,33 @@ impl Report {
             );
         }
         if let Some(offsets) = &plan.pass_offsets_s {
+            // The horseshoe's passes 2 and 4 are the end faces' sweeps, not sides 2 and 4.
+            let (title, names) = match plan.kind {
+                crate::plan::PlanKind::Horseshoe => (
+                    "horseshoe — placed from abeam",
+                    [
+                        "side 1",
+                        "+x end from side 1",
+                        "side 3",
+                        "-x end from side 3",
+                    ],
+                ),
+                _ => (
+                    "fast — passes placed from abeam",
+                    ["side 1", "side 2", "side 3", "side 4"],
+                ),
+            };
             let placed: Vec<String> = offsets
                 .iter()
-                .enumerate()
-                .map(|(i, o)| {
+                .zip(names)
+                .map(|(o, name)| {
                     format!(
-                        "side {} {:+.2} s (reach {:+.2}…{:+.2})",
-                        i + 1,
-                        o.offset_s,
-                        o.earliest_s,
-                        o.latest_s
+                        "{name} {:+.2} s (reach {:+.2}…{:+.2})",
+                        o.offset_s, o.earliest_s, o.latest_s
                     )
                 })
                 .collect();
-            let _ = writeln!(
-                out,
-                "plan: fast — passes placed from abeam: {}",
-                placed.join(", ")
-            );
+            let _ = writeln!(out, "plan: {title}: {}", placed.join(", "));
         }
         // What each comparison with the paper is (see README, Status): the timing follows
         // from the standoff chosen from the paper's timing; the tracking is predicted on the

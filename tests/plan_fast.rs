@@ -2,6 +2,7 @@
 //! by the chain optimisation, one blend from each pass straight to the next, the top spray
 //! begun during the last edge. The paper's plan stays the default.
 
+use firetwin::fire::{FireClass, HitTarget, SurfaceKind, TestFire};
 use firetwin::plan::{
     ArmPhase, Footprint, LayoutConfig, PlanError, PlanKind, Stage1Config, Stage1Plan,
 };
@@ -200,6 +201,193 @@ fn bad_fast_plan_settings_are_refused_naming_the_field() {
         let mut cfg = config(PlanKind::Fast);
         cfg.layout = LayoutConfig {
             plan: PlanKind::Fast,
+            ..layout
+        };
+        let err = Stage1Plan::new(&model, &CRIB_20A, &cfg).unwrap_err();
+        assert!(matches!(err, PlanError::Invalid { .. }), "{err}");
+        assert!(err.to_string().contains(field), "{err}");
+    }
+}
+
+// The horseshoe (`[stage1] plan = "horseshoe"`): side 1's pass and a sweep of the +x end
+// face, round the +x end, side 3's pass and a sweep of the −x end face.
+
+fn crib_20a() -> TestFire {
+    TestFire::new(FireClass::A, 20).expect("20A is in the library")
+}
+
+fn horseshoe_config() -> Stage1Config {
+    let crib = *crib_20a().crib().expect("a crib");
+    Stage1Config {
+        crib_faces_z_m: Some([crib.bottom_z(), crib.top_z()]),
+        ..config(PlanKind::Horseshoe)
+    }
+}
+
+/// Where along the lap (0 ≤ s < perimeter) the chassis reference is at time t.
+fn lap_s(plan: &Stage1Plan, t: f64) -> f64 {
+    plan.chassis
+        .reference(t)
+        .s
+        .rem_euclid(plan.chassis.path.perimeter)
+}
+
+#[test]
+fn the_horseshoe_leaves_the_minus_x_end_undriven_and_its_time_follows_from_the_placement() {
+    let model = model();
+    let cfg = horseshoe_config();
+    let hs = plan(&model, &cfg);
+    let path = &hs.chassis.path;
+    let v = hs.speed_mps;
+    // Stage I never puts the chassis on side 4's straight (the −x end's).
+    let side4 = &path.sides[3];
+    let n = ((hs.k[4].t - hs.k[0].t) / 0.01).ceil() as usize;
+    for i in 0..=n {
+        let t = (hs.k[0].t + i as f64 * 0.01).min(hs.k[4].t);
+        let s = lap_s(&hs, t);
+        assert!(
+            !(side4.s_start..=side4.s_end).contains(&s),
+            "on side 4's straight at t = {t:.2} s (s = {s:.3} m)"
+        );
+    }
+    // K1 → K5 from the geometry: the chassis at cruise from K1 (one approach before the
+    // first pass) to the end of the last pass is the path between the two passes' anchors,
+    // the offsets and the half passes; then the last return. The anchors: side 1's middle,
+    // and side 3's middle + the sweep's lag behind its pass, v (blend + (T₃ + T₄)/2).
+    let offsets = hs.pass_offsets_s.expect("placed");
+    let dur = |i: usize| hs.passes[i].duration();
+    let s1 = path.sides[0].s_mid();
+    let s4 = path.sides[2].s_mid() + v * (cfg.layout.end_spray_blend_s + 0.5 * (dur(2) + dur(3)));
+    let to_last_end =
+        (s4 - s1) / v + offsets[3].offset_s - offsets[0].offset_s + 0.5 * (dur(0) + dur(3));
+    let expected = cfg.pass.approach_s + to_last_end + (hs.k[4].t - hs.passes[3].t_end());
+    assert!(
+        (hs.stage1_s() - expected).abs() < 1e-6,
+        "Stage I {:.4} s, from the geometry {expected:.4} s",
+        hs.stage1_s()
+    );
+    // The chassis drives less than a lap: at most the perimeter less side 4's straight.
+    let driven = v * (hs.passes[3].t_end() - hs.k[0].t);
+    assert!(
+        driven < path.perimeter - (side4.s_end - side4.s_start),
+        "{driven:.3} m of a {:.3} m lap",
+        path.perimeter
+    );
+    // Each sweep follows its side's pass after at least its blend; the gap round the +x end
+    // holds a return and an approach through the carry pose.
+    for (i, least) in [
+        (0, cfg.layout.end_spray_blend_s),
+        (1, cfg.pass.return_s + cfg.pass.approach_s),
+        (2, cfg.layout.end_spray_blend_s),
+    ] {
+        let gap = hs.passes[i + 1].t_start - hs.passes[i].t_end();
+        assert!(gap >= least - 1e-9, "gap {} → {}: {gap:.3} s", i + 1, i + 2);
+    }
+    let carry = hs.arm_reference(&model, hs.k[2].t).unwrap().joint.q;
+    assert!(
+        (carry - hs.q_carry).norm() < 1e-9,
+        "K3 is not in the carry pose"
+    );
+    // Shorter than the fast plan's lap.
+    let fast = plan(&model, &config(PlanKind::Fast));
+    assert!(
+        hs.stage1_s() < fast.stage1_s(),
+        "horseshoe {:.3} s, fast {:.3} s",
+        hs.stage1_s(),
+        fast.stage1_s()
+    );
+}
+
+#[test]
+fn the_horseshoe_sweeps_aim_the_spray_at_the_end_faces() {
+    let model = model();
+    let fire = crib_20a();
+    let hs = plan(&model, &horseshoe_config());
+    let base = nalgebra::Translation3::from(nalgebra::Vector3::from(model.chassis.arm_base));
+    // The spray's axis from the planned joints (the URDF's nozzle frame, not the plan's own
+    // geometry), cast into the fire's scene (stand and all): the first thing it meets.
+    let axis_hits = |t: f64| {
+        let q = hs.arm_reference(&model, t).unwrap().joint.q;
+        let r = hs.chassis.reference(t);
+        let chassis = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(r.x, r.y, 0.0),
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), r.phi),
+        );
+        let nozzle = chassis * base * model.nozzle_pose(&q);
+        let origin = nalgebra::Point3::from(nozzle.translation.vector);
+        let axis = nalgebra::Unit::new_normalize(nozzle.rotation * nalgebra::Vector3::x());
+        match fire.cast_ray(&origin, &axis, 5.0).map(|h| h.target) {
+            Some(HitTarget::Cell(c)) => Some(fire.cells()[c].surface),
+            _ => None,
+        }
+    };
+    for (pass, face) in [(1, SurfaceKind::CribPlusX), (3, SurfaceKind::CribMinusX)] {
+        let p = &hs.passes[pass];
+        for k in 0..=20 {
+            let t = p.t_start + p.duration() * k as f64 / 20.0;
+            assert_eq!(
+                axis_hits(t),
+                Some(face),
+                "pass {} at t = {t:.3} s",
+                pass + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn the_horseshoe_needs_a_crib_and_refuses_bad_sweep_settings_naming_the_field() {
+    let model = model();
+    let err = Stage1Plan::new(&model, &CRIB_20A, &config(PlanKind::Horseshoe)).unwrap_err();
+    assert!(err.to_string().contains("end faces"), "{err}");
+    let bad = [
+        (
+            "stage1.end_spray_s",
+            LayoutConfig {
+                end_spray_s: 0.0,
+                ..LayoutConfig::default()
+            },
+        ),
+        (
+            "stage1.end_spray_blend_s",
+            LayoutConfig {
+                end_spray_blend_s: f64::NAN,
+                ..LayoutConfig::default()
+            },
+        ),
+        (
+            "stage1.end_spray_beyond_m",
+            LayoutConfig {
+                end_spray_beyond_m: -0.1,
+                ..LayoutConfig::default()
+            },
+        ),
+        (
+            "stage1.end_spray_offset_m",
+            LayoutConfig {
+                end_spray_offset_m: 2.0,
+                ..LayoutConfig::default()
+            },
+        ),
+        (
+            "stage1.end_spray_height_m",
+            LayoutConfig {
+                end_spray_height_m: 0.0,
+                ..LayoutConfig::default()
+            },
+        ),
+        (
+            "stage1.end_spray_pitch_deg",
+            LayoutConfig {
+                end_spray_pitch_deg: 190.0,
+                ..LayoutConfig::default()
+            },
+        ),
+    ];
+    for (field, layout) in bad {
+        let mut cfg = horseshoe_config();
+        cfg.layout = LayoutConfig {
+            plan: PlanKind::Horseshoe,
             ..layout
         };
         let err = Stage1Plan::new(&model, &CRIB_20A, &cfg).unwrap_err();

@@ -257,7 +257,7 @@ impl Mission {
                 let q_carry = stage1.q_carry;
                 (stage1, q_carry, sp.blend_s.get())
             }
-            PlanKind::Fast => {
+            PlanKind::Fast | PlanKind::Horseshoe => {
                 let plan =
                     stage1
                         .finishing_at(model, top.q)

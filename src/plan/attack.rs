@@ -42,11 +42,18 @@ impl AttackPlan {
         discharge_s: f64,
     ) -> Result<Self, PlanError> {
         match fire.class() {
-            FireClass::A => Ok(AttackPlan::Lap(Stage1Plan::new(
-                model,
-                &fire.footprint(),
-                config,
-            )?)),
+            FireClass::A => {
+                // The end faces' heights, for the plans that aim at them.
+                let config = Stage1Config {
+                    crib_faces_z_m: fire.crib().map(|c| [c.bottom_z(), c.top_z()]),
+                    ..*config
+                };
+                Ok(AttackPlan::Lap(Stage1Plan::new(
+                    model,
+                    &fire.footprint(),
+                    &config,
+                )?))
+            }
             FireClass::B => Ok(AttackPlan::Tray(TrayPlan::new(
                 model,
                 fire,

@@ -3,6 +3,7 @@
 //!
 //! | module | owns |
 //! |---|---|
+//! | [`end_spray`] | the horseshoe's sweeps of a crib's end faces, and whether a sweep's axis strikes its face |
 //! | [`footprint`] | the fire's ground footprint (the fire module's [`Footprint`]) and the check that trajectory II can go round it |
 //! | [`path`] | the closed anticlockwise path at a standoff: straights, arcs, curvature transitions, A1…A8 |
 //! | [`profile`] | the time law along it (sin² ramps, cruise) |
@@ -19,6 +20,7 @@
 
 pub mod attack;
 pub mod chassis;
+pub mod end_spray;
 pub mod error;
 pub mod footprint;
 pub mod joint_ref;

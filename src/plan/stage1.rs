@@ -47,6 +47,7 @@ use nalgebra::{Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 use super::chassis::{ChassisPathConfig, ChassisReference, ChassisTrajectory};
+use super::end_spray::{EndSpray, SWEEP_LENGTH_M};
 use super::error::PlanError;
 use super::footprint::Footprint;
 use super::joint_ref::{joint_reference, ChassisMotion, JointReference, NozzleTarget};
@@ -80,6 +81,20 @@ pub enum PlanKind {
     /// optimisation, one blend straight from each pass to the next, and the top spray begun
     /// during the last edge.
     Fast,
+    /// The fast plan on a horseshoe instead of a lap: side 1's pass and a sweep of the +x end
+    /// face with the nozzle led past it, round the +x end, side 3's pass and a sweep of the
+    /// −x end face led past it ([`super::end_spray`]); Stage I runs from the corner before
+    /// side 1 to the end of side 3, so the −x end's straight is not driven in it, nor the end
+    /// faces' own passes made.
+    Horseshoe,
+}
+
+impl PlanKind {
+    /// Planned for time: one blend from each pass to the next, and the top spray begun during
+    /// the last edge (the fast plan and the horseshoe).
+    pub fn for_time(self) -> bool {
+        matches!(self, PlanKind::Fast | PlanKind::Horseshoe)
+    }
 }
 
 /// `[stage1]`: the plan's timeline and the fast plan's settings.
@@ -95,6 +110,20 @@ pub struct LayoutConfig {
     pub reach_margin_m: f64,
     /// The paper's plan: how the turret moves in the returns and approaches.
     pub turret_blends: TurretBlends,
+    /// Horseshoe: how long each end-face sweep lasts (s).
+    pub end_spray_s: f64,
+    /// Horseshoe: how far beyond the end face the nozzle sweeps (m).
+    pub end_spray_beyond_m: f64,
+    /// Horseshoe: the sweep's middle, from the crib's long axis towards the long face far
+    /// from the chassis (m).
+    pub end_spray_offset_m: f64,
+    /// Horseshoe: the shortest blend from a side's pass to its end-face sweep (s).
+    pub end_spray_blend_s: f64,
+    /// Horseshoe: the nozzle's height during the sweep (m).
+    pub end_spray_height_m: f64,
+    /// Horseshoe: the sweep's spray pitch below the outward horizontal (°; past 90°: back
+    /// towards the turret).
+    pub end_spray_pitch_deg: f64,
 }
 
 impl Default for LayoutConfig {
@@ -104,6 +133,14 @@ impl Default for LayoutConfig {
             blend_s: 0.8,
             reach_margin_m: PASS_LEAD_MARGIN_M,
             turret_blends: TurretBlends::default(),
+            // The horseshoe's sweeps: chosen inputs, picked on the 20A Rapier run from a grid
+            // (README, "The fast plan and the horseshoe"); not derived.
+            end_spray_s: 0.5,
+            end_spray_blend_s: 0.3,
+            end_spray_beyond_m: 0.2,
+            end_spray_offset_m: 0.4,
+            end_spray_height_m: 1.1,
+            end_spray_pitch_deg: 132.5,
         }
     }
 }
@@ -124,6 +161,58 @@ impl LayoutConfig {
                 expected: "a distance in [0, 1] m",
             });
         }
+        for (field, value, lo, hi, expected) in [
+            (
+                "stage1.end_spray_s",
+                self.end_spray_s,
+                1e-3,
+                5.0,
+                "a time in (0, 5] s",
+            ),
+            (
+                "stage1.end_spray_blend_s",
+                self.end_spray_blend_s,
+                1e-3,
+                5.0,
+                "a time in (0, 5] s",
+            ),
+            (
+                "stage1.end_spray_beyond_m",
+                self.end_spray_beyond_m,
+                0.0,
+                1.0,
+                "a distance in [0, 1] m",
+            ),
+            (
+                "stage1.end_spray_offset_m",
+                self.end_spray_offset_m,
+                -1.0,
+                1.0,
+                "a distance in [-1, 1] m",
+            ),
+            (
+                "stage1.end_spray_height_m",
+                self.end_spray_height_m,
+                1e-3,
+                3.0,
+                "a height in (0, 3] m",
+            ),
+            (
+                "stage1.end_spray_pitch_deg",
+                self.end_spray_pitch_deg,
+                0.0,
+                180.0,
+                "a spray pitch in [0°, 180°] below the outward horizontal",
+            ),
+        ] {
+            if !(value >= lo && value <= hi) {
+                return Err(PlanError::Invalid {
+                    field,
+                    value,
+                    expected,
+                });
+            }
+        }
         Ok(())
     }
 }
@@ -141,6 +230,8 @@ pub struct Stage1Config {
     pub payload_kg: f64,
     /// Gravitational acceleration for the torque check (m/s²).
     pub gravity_mps2: f64,
+    /// A crib's end faces' bottom and top (m; the horseshoe's end-face sprays aim at them).
+    pub crib_faces_z_m: Option<[f64; 2]>,
 }
 
 impl Stage1Config {
@@ -161,6 +252,7 @@ impl Default for Stage1Config {
             layout: LayoutConfig::default(),
             payload_kg: 0.0,
             gravity_mps2: crate::robot::GRAVITY,
+            crib_faces_z_m: None,
         }
     }
 }
@@ -187,6 +279,8 @@ const PLACED_RATE_SHARE: f64 = 0.9;
 const OFFSET_STEP_S: f64 = 0.02;
 /// The farthest a pass is moved from abeam its face's middle (s of chassis time).
 const MAX_OFFSET_S: f64 = 3.0;
+/// The horseshoe's passes' ranges are shrunk towards abeam in steps of 1/this.
+const HORSESHOE_SHARE_STEPS: usize = 20;
 /// Bisection steps for the fastest plan that keeps the limits (2⁻¹² of the range).
 const TIME_SCALE_BISECTIONS: usize = 12;
 
@@ -429,6 +523,18 @@ pub struct Stage1Plan {
     retreat_turret: [TurretShaping; 4],
 }
 
+/// One thing a time-planned plan sprays: a side's pass or an end-face sweep, with where along
+/// the path its middle is anchored (before its offset).
+#[derive(Debug, Clone, Copy)]
+struct Element {
+    path: PassPath,
+    speed: f64,
+    /// The link pitch the IK is asked for (the spray pitch less the nozzle's tilt).
+    pitch: f64,
+    s_anchor: f64,
+    end_spray: Option<EndSpray>,
+}
+
 /// Fast plan: where one pass was placed, and the range its reach allowed (chassis time, s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PassOffset {
@@ -462,6 +568,10 @@ fn pass_lead_reach(model: &RobotModel, path: &super::path::ChassisPath, pass: &P
 /// it along the pass are within reach and the joint limits, and the pass asks no joint for
 /// more than [`PLACED_RATE_SHARE`] of its rated speed. (0, 0) when abeam already fails (the
 /// check of the plan then names the point).
+///
+/// `aims` is an end-face spray's test of where its axis strikes ([`EndSpray::axis_strikes`]);
+/// for such a sweep, when abeam misses, the range is the run of offsets nearest abeam that
+/// strike (still (0, 0) when none does).
 fn pass_range(
     model: &RobotModel,
     path: &super::path::ChassisPath,
@@ -469,8 +579,10 @@ fn pass_range(
     v: f64,
     s_mid: f64,
     margin_m: f64,
+    aims: Option<&EndSpray>,
 ) -> (f64, f64) {
     const SAMPLES: usize = 50;
+    let base = Vector3::from(model.chassis.arm_base);
     let fits = |delta: f64| {
         (0..=SAMPLES).all(|k| {
             let u = pass.duration() * k as f64 / SAMPLES as f64;
@@ -487,6 +599,16 @@ fn pass_range(
                 v_lat: 0.0,
             };
             let target = pass.target(pass.t_start + u);
+            if let Some(end_spray) = aims {
+                let (sin, cos) = p.heading.sin_cos();
+                let turret = [
+                    p.x + cos * base.x - sin * base.y,
+                    p.y + sin * base.x + cos * base.y,
+                ];
+                if !end_spray.axis_strikes(&target.p, turret) {
+                    return false;
+                }
+            }
             let Ok(j) = joint_reference(model, &motion, &target, true) else {
                 return false;
             };
@@ -503,10 +625,28 @@ fn pass_range(
                 })
         })
     };
-    if !fits(0.0) {
-        return (0.0, 0.0);
-    }
     let steps = (MAX_OFFSET_S / OFFSET_STEP_S).round() as usize;
+    if !fits(0.0) {
+        if aims.is_none() {
+            return (0.0, 0.0);
+        }
+        // The run of striking offsets nearest abeam: the first found walking out both ways.
+        let at = |k: i64| k as f64 * OFFSET_STEP_S;
+        let Some(first) = (1..=steps as i64)
+            .flat_map(|k| [k, -k])
+            .find(|&k| fits(at(k)))
+        else {
+            return (0.0, 0.0);
+        };
+        let dir = first.signum();
+        let last = (1..)
+            .map(|n| first + dir * n)
+            .take_while(|&k| k.abs() <= steps as i64 && fits(at(k)))
+            .last()
+            .unwrap_or(first);
+        let (a, b) = (at(first), at(last));
+        return (a.min(b), a.max(b));
+    }
     let reach = |sign: f64| {
         (1..=steps)
             .take_while(|&k| fits(sign * k as f64 * OFFSET_STEP_S))
@@ -605,7 +745,7 @@ impl Stage1Plan {
             .collect::<Result<Vec<_>, _>>()?
             .try_into()
             .expect("four sides");
-        let at = |scale: f64| Self::timed(model, config, &path, &pass_paths, scale);
+        let at = |scale: f64| Self::timed(model, footprint, config, &path, &pass_paths, scale);
         let (mut plan, slowed_by) = time_scaled(at)?;
         plan.slowed_by = slowed_by;
         Ok(plan)
@@ -621,13 +761,14 @@ impl Stage1Plan {
     /// modified so that when the manipulator finishes trajectory I, the chassis is at K2").
     fn timed(
         model: &RobotModel,
+        footprint: &Footprint,
         config: &Stage1Config,
         path: &super::path::ChassisPath,
         pass_paths: &[PassPath; 4],
         scale: f64,
     ) -> Result<Self, PlanError> {
-        if config.layout.plan == PlanKind::Fast {
-            return Self::timed_fast(model, config, path, pass_paths, scale);
+        if config.layout.plan.for_time() {
+            return Self::timed_fast(model, footprint, config, path, pass_paths, scale);
         }
         let pass_cfg = &PassConfig {
             speed_mps: config.pass.speed_mps * scale,
@@ -767,13 +908,13 @@ impl Stage1Plan {
         }
 
         Self::assemble(
-            model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, false,
+            model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, [false; 4],
         )
     }
 
-    /// The arm's blends for a timeline, and the check. `direct`: one blend from each pass
-    /// straight to the next (the fast plan) instead of a return to the carry pose and an
-    /// approach from it.
+    /// The arm's blends for a timeline, and the check. `direct[i]` (i ≥ 1): one blend from
+    /// pass i − 1 straight to pass i (the fast plan's) instead of a return to the carry pose
+    /// and an approach from it, K(i) between them.
     #[allow(clippy::too_many_arguments)]
     fn assemble(
         model: &RobotModel,
@@ -786,7 +927,7 @@ impl Stage1Plan {
         passes: [NozzlePass; 4],
         timing: [SideTiming; 4],
         k: [Landmark; 5],
-        direct: bool,
+        direct: [bool; 4],
     ) -> Result<Self, PlanError> {
         // The carry pose: at the pass's lead, lateral offset, height and pitch.
         let base = Vector3::from(model.chassis.arm_base);
@@ -808,7 +949,8 @@ impl Stage1Plan {
         // blends), shaped if the scenario asks.
         let mut approach_turret = [TurretShaping::none(0.0); 4];
         let mut retreat_turret = approach_turret;
-        let shape = config.layout.turret_blends == TurretBlends::LeastReaction && !direct;
+        let shape = config.layout.turret_blends == TurretBlends::LeastReaction
+            && !direct.iter().any(|&d| d);
         let dynamics = config.dynamics(model);
         let shaped = |blend: &Quintic| {
             if shape {
@@ -837,7 +979,7 @@ impl Stage1Plan {
             retreat[i] = Quintic::new(timing[i].t_pass_end, timing[i].t_return_end, &end, &carry);
             approach_turret[i] = shaped(&approach[i]);
             retreat_turret[i] = shaped(&retreat[i]);
-            if direct && i > 0 {
+            if direct[i] && i > 0 {
                 // From the end of the last pass straight to this one's start, over both
                 // halves of the gap (K(i) is its middle).
                 let from = retreat[i - 1];
@@ -892,6 +1034,7 @@ impl Stage1Plan {
     /// range allow. The middle passes then share the slack of the chain evenly.
     fn timed_fast(
         model: &RobotModel,
+        footprint: &Footprint,
         config: &Stage1Config,
         path: &super::path::ChassisPath,
         pass_paths: &[PassPath; 4],
@@ -916,25 +1059,72 @@ impl Stage1Plan {
             };
             pass_cfg.speed_mps.min(bound)
         });
-        let dur: [f64; 4] = std::array::from_fn(|i| pass_paths[i].length() / nozzle[i]);
-        let s_mid: [f64; 4] = std::array::from_fn(|i| path.sides[i].s_mid());
-        let pitch = pass_cfg.pitch() - model.spray_tilt();
+        let elements = Self::elements(model, footprint, config, path, pass_paths, &nozzle, scale)?;
+        let dur: [f64; 4] = std::array::from_fn(|i| elements[i].path.length() / elements[i].speed);
+        let s_mid: [f64; 4] = elements.map(|e| e.s_anchor);
         let ranges: [(f64, f64); 4] = std::array::from_fn(|i| {
+            let e = &elements[i];
             let pass = NozzlePass {
                 side: i + 1,
-                path: pass_paths[i],
-                speed: nozzle[i],
-                pitch,
+                path: e.path,
+                speed: e.speed,
+                pitch: e.pitch,
                 t_start: 0.0,
             };
-            pass_range(model, path, &pass, v, s_mid[i], layout.reach_margin_m)
+            pass_range(
+                model,
+                path,
+                &pass,
+                v,
+                s_mid[i],
+                layout.reach_margin_m,
+                e.end_spray.as_ref(),
+            )
         });
+        if let Some(i) =
+            (0..4).find(|&i| elements[i].end_spray.is_some() && ranges[i] == (0.0, 0.0))
+        {
+            return Err(PlanError::Layout {
+                problem: format!(
+                    "pass {}, the end-face sweep, strikes its face nowhere within reach along the \
+                     side (stage1.end_spray_*)",
+                    i + 1
+                ),
+            });
+        }
+        // Between passes the arm blends straight from one to the next; the horseshoe's arm
+        // goes through the carry pose while the chassis rounds the +x end (from the +x sweep to
+        // side 3's pass: a straight blend over that long a gap leaves θ2's range).
+        let direct: [bool; 4] = std::array::from_fn(|i| {
+            layout.plan != PlanKind::Horseshoe || elements[i].end_spray.is_some()
+        });
+        // The shortest time between each element and the next: a sweep follows its side's
+        // pass in `end_spray_blend_s`, a gap through the carry pose lasts at least a return
+        // and an approach.
+        let gap_blend: [f64; 3] = std::array::from_fn(|i| match elements[i + 1].end_spray {
+            Some(_) => layout.end_spray_blend_s / scale,
+            None if !direct[i + 1] => pass_cfg.return_s + pass_cfg.approach_s,
+            None => blend,
+        });
+        // Where each range is shrunk towards: abeam, or the nearest offset of a range that
+        // does not hold it (an end-face sweep's).
+        let home: [f64; 4] = ranges.map(|(lo, hi)| 0.0_f64.clamp(lo, hi));
         // The offsets used: the reach's ranges shrunk towards abeam by `share`.
         let place = |share: f64| -> Result<Self, PlanError> {
-            let used: [(f64, f64); 4] = ranges.map(|(lo, hi)| (share * lo, share * hi));
+            let used: [(f64, f64); 4] = std::array::from_fn(|i| {
+                let (lo, hi) = ranges[i];
+                if elements[i].end_spray.is_some() {
+                    // A sweep's range is where it strikes its face: used whole.
+                    return (lo, hi);
+                }
+                (
+                    home[i] + share * (lo - home[i]),
+                    home[i] + share * (hi - home[i]),
+                )
+            });
             // gᵢ: the least δᵢ₊₁ − δᵢ that leaves the blend between passes i and i + 1.
             let g: [f64; 3] = std::array::from_fn(|i| {
-                blend + 0.5 * (dur[i] + dur[i + 1]) - (s_mid[i + 1] - s_mid[i]) / v
+                gap_blend[i] + 0.5 * (dur[i] + dur[i + 1]) - (s_mid[i + 1] - s_mid[i]) / v
             });
             let chain = |i: usize, j: usize| g[i..j].iter().sum::<f64>();
             let mut d1 = used[0].1;
@@ -988,9 +1178,9 @@ impl Stage1Plan {
             let t_at = |s: f64| t_k1 + (s - s_k1) / v;
             let passes: [NozzlePass; 4] = std::array::from_fn(|i| NozzlePass {
                 side: i + 1,
-                path: pass_paths[i],
-                speed: nozzle[i],
-                pitch,
+                path: elements[i].path,
+                speed: elements[i].speed,
+                pitch: elements[i].pitch,
                 t_start: t_at(s_mid[i]) + delta[i] - 0.5 * dur[i],
             });
             let t_k: [f64; 5] = std::array::from_fn(|i| match i {
@@ -1017,8 +1207,9 @@ impl Stage1Plan {
                 t_pass_end: passes[i].t_end(),
                 t_return_end: t_k[i + 1],
             });
+            let speeds = elements.map(|e| e.speed);
             let mut plan = Self::assemble(
-                model, config, pass_cfg, scale, v, nozzle, chassis, passes, timing, k, true,
+                model, config, pass_cfg, scale, v, speeds, chassis, passes, timing, k, direct,
             )?;
             plan.pass_offsets_s = Some(std::array::from_fn(|i| PassOffset {
                 offset_s: delta[i],
@@ -1032,6 +1223,17 @@ impl Stage1Plan {
         // abeam, by bisection, to the largest share of the ranges whose blends keep them too.
         let blocked = |e: &PlanError| e.is_rate_limit() || matches!(e, PlanError::Unreachable(_));
         let mut best = match place(1.0) {
+            Err(e) if blocked(&e) && layout.plan == PlanKind::Horseshoe => {
+                // The sweeps keep their ranges, and near abeam the passes leave the sweeps no
+                // room: the bisection's lower end need not hold. The passes' ranges are
+                // shrunk in steps instead, to the largest share that keeps the limits.
+                let shares = (1..HORSESHOE_SHARE_STEPS).rev();
+                let share = |k: usize| k as f64 / HORSESHOE_SHARE_STEPS as f64;
+                return shares
+                    .map(|k| place(share(k)))
+                    .find(|p| !matches!(p, Err(e) if blocked(e) || matches!(e, PlanError::Layout { .. })))
+                    .unwrap_or(Err(e));
+            }
             Err(e) if blocked(&e) => None,
             done => return done,
         };
@@ -1051,6 +1253,72 @@ impl Stage1Plan {
         Ok(best.expect("abeam placement checked"))
     }
 
+    /// What the time-planned plans spray, in order: the fast plan's four passes, anchored
+    /// abeam each side's middle; the horseshoe's side 1 pass, its sweep of the +x end face,
+    /// side 3's pass and its sweep of the −x end face (each sweep anchored where it would
+    /// follow its pass placed abeam; its range is where its axis strikes the face).
+    #[allow(clippy::too_many_arguments)]
+    fn elements(
+        model: &RobotModel,
+        footprint: &Footprint,
+        config: &Stage1Config,
+        path: &super::path::ChassisPath,
+        pass_paths: &[PassPath; 4],
+        nozzle: &[f64; 4],
+        scale: f64,
+    ) -> Result<[Element; 4], PlanError> {
+        let layout = &config.layout;
+        let pitch = config.pass.pitch() - model.spray_tilt();
+        let side_pass = |i: usize| Element {
+            path: pass_paths[i],
+            speed: nozzle[i],
+            pitch,
+            s_anchor: path.sides[i].s_mid(),
+            end_spray: None,
+        };
+        if layout.plan != PlanKind::Horseshoe {
+            return Ok(std::array::from_fn(side_pass));
+        }
+        let face_z = config.crib_faces_z_m.ok_or_else(|| PlanError::Layout {
+            problem: "stage1.plan = \"horseshoe\" needs a crib's end faces to aim at".into(),
+        })?;
+        // A sweep follows its side's pass after `end_spray_blend_s`: anchored where it comes
+        // after that pass placed abeam.
+        let sweep = |end: f64, far: f64, pass: &Element| -> Result<Element, PlanError> {
+            let spray = EndSpray::new(
+                footprint,
+                end,
+                far,
+                face_z,
+                layout.end_spray_beyond_m,
+                layout.end_spray_offset_m,
+                layout.end_spray_height_m,
+                layout.end_spray_pitch_deg,
+            )
+            .ok_or_else(|| PlanError::Layout {
+                problem: "stage1.plan = \"horseshoe\" goes round a crib, not a tray".into(),
+            })?;
+            let duration = layout.end_spray_s / scale;
+            let pass_s = pass.path.length() / pass.speed;
+            let v = config.chassis.speed_mps * scale;
+            Ok(Element {
+                path: spray.path,
+                speed: SWEEP_LENGTH_M / duration,
+                pitch: spray.pitch - model.spray_tilt(),
+                s_anchor: pass.s_anchor
+                    + v * (layout.end_spray_blend_s / scale + 0.5 * (pass_s + duration)),
+                end_spray: Some(spray),
+            })
+        };
+        let (side1, side3) = (side_pass(0), side_pass(2));
+        Ok([
+            side1,
+            sweep(1.0, 1.0, &side1)?,
+            side3,
+            sweep(-1.0, -1.0, &side3)?,
+        ])
+    }
+
     pub fn duration(&self) -> f64 {
         self.chassis.duration()
     }
@@ -1061,7 +1329,7 @@ impl Stage1Plan {
     pub fn running_on(&self, extra_m: f64) -> Self {
         let mut plan = self.clone();
         plan.chassis.profile.cruise_m += extra_m.max(0.0);
-        if plan.config.layout.plan == PlanKind::Fast {
+        if plan.config.layout.plan.for_time() {
             plan.k[4] = plan.landmark_at("K5", plan.k[4].t);
         }
         plan
