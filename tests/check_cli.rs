@@ -91,6 +91,7 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
     for s in [
         "class_13a",
         "class_20a",
+        "class_20a_fast",
         "class_233b",
         "class_34b",
         "class_55a",
