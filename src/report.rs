@@ -117,11 +117,12 @@ pub const PEAK_WINDOW_S: f64 = 0.05;
 /// scenario's chassis and nozzle speeds and the URDF's joint rates.
 #[derive(Debug, Clone, Serialize)]
 pub struct Peaks {
-    /// The chassis' ground speed (m/s), and the scenario's `chassis.speed_mps`.
+    /// The chassis' ground speed (m/s), and what it is held to: the scenario's
+    /// `chassis.speed_limit_mps`, else its `chassis.speed_mps`.
     pub chassis_speed_mps: f64,
     pub chassis_speed_limit_mps: f64,
-    /// The nozzle point P in the world during the Stage I passes (m/s), and the scenario's
-    /// `arm.nozzle_speed_mps`.
+    /// The nozzle point P in the world during the Stage I passes (m/s), and what it is held
+    /// to: the scenario's `arm.nozzle_speed_limit_mps`, else its `arm.nozzle_speed_mps`.
     pub nozzle_pass_speed_mps: f64,
     pub nozzle_speed_limit_mps: f64,
     /// The nozzle in the world at any time, blends and aimed sprays included (m/s).
@@ -155,9 +156,9 @@ impl Peaks {
         ];
         let mut peaks = Self {
             chassis_speed_mps: 0.0,
-            chassis_speed_limit_mps: mission.scenario.chassis.speed_mps.get(),
+            chassis_speed_limit_mps: mission.scenario.chassis.speed_limit(),
             nozzle_pass_speed_mps: 0.0,
-            nozzle_speed_limit_mps: mission.scenario.arm.nozzle_speed_mps.get(),
+            nozzle_speed_limit_mps: mission.scenario.arm.nozzle_speed_limit(),
             nozzle_speed_mps: 0.0,
             joint_rate_rps: [0.0; 4],
             joint_rate_limit_rps: mission.model.limits.qd_max,

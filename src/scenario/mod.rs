@@ -130,6 +130,11 @@ pub struct RobotSpec {
 #[serde(deny_unknown_fields)]
 pub struct ChassisSpec {
     pub speed_mps: Positive,
+    /// The chassis' rated ground speed (m/s), which the measured peak is held to in the
+    /// report; without it, `speed_mps`. A plan may cruise below it to leave room for what the
+    /// tracking adds on the Rapier plant (a chassis outside its corner runs faster).
+    #[serde(default)]
+    pub speed_limit_mps: Option<Positive>,
     /// Trajectory II: standoff, ramps, clearance (`speed_mps` here is taken from above).
     #[serde(default)]
     pub path: ChassisPathConfig,
@@ -171,11 +176,32 @@ struct PhysicsSmcGains {
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
     pub nozzle_speed_mps: Positive,
+    /// The nozzle's rated speed in the passes (m/s), which the measured peak is held to in
+    /// the report; without it, `nozzle_speed_mps`.
+    #[serde(default)]
+    pub nozzle_speed_limit_mps: Option<Positive>,
     /// Trajectory I: pass height, inset, pitch, blends (`speed_mps` is taken from above).
     #[serde(default)]
     pub pass: PassConfig,
     #[serde(default)]
     pub smc: ArmSmcGains,
+}
+
+impl ChassisSpec {
+    /// What the measured ground speed is held to: `speed_limit_mps`, else the planned speed.
+    pub fn speed_limit(&self) -> f64 {
+        self.speed_limit_mps.unwrap_or(self.speed_mps).get()
+    }
+}
+
+impl ArmSpec {
+    /// What the measured nozzle speed in the passes is held to: `nozzle_speed_limit_mps`,
+    /// else the planned speed.
+    pub fn nozzle_speed_limit(&self) -> f64 {
+        self.nozzle_speed_limit_mps
+            .unwrap_or(self.nozzle_speed_mps)
+            .get()
+    }
 }
 
 /// The nozzle's cone and how the mission aims it outside the Stage I passes.

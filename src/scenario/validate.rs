@@ -222,6 +222,30 @@ impl Scenario {
             KNOT_S,
             "s",
         )?;
+        // A rated speed below the plan's would make every run exceed it by construction.
+        for (key, limit, plan) in [
+            (
+                "chassis.speed_limit_mps",
+                scenario.chassis.speed_limit_mps,
+                scenario.chassis.speed_mps,
+            ),
+            (
+                "arm.nozzle_speed_limit_mps",
+                scenario.arm.nozzle_speed_limit_mps,
+                scenario.arm.nozzle_speed_mps,
+            ),
+        ] {
+            if let Some(limit) = limit.filter(|l| l.get() < plan.get()) {
+                return Err(invalid(
+                    file,
+                    format!(
+                        "{key}: {} is below the planned speed {} m/s",
+                        num(limit.get()),
+                        num(plan.get())
+                    ),
+                ));
+            }
+        }
         let sp = &scenario.spray;
         if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
             return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));

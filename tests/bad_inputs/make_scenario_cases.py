@@ -172,6 +172,15 @@ case("plant_gravity.toml", append("[plant]\ngravity_mps2 = 3.71\n"),
      "the mission sets this from the scenario's `gravity_mps2`", at="gravity_mps2 = 3.71",
      field="plant.gravity_mps2")
 # Two keys that say the same thing and disagree: both named.
+# A rated speed below the plan's: every run would exceed it.
+case("chassis_speed_limit_below_plan.toml",
+     edit("speed_mps = 0.88", "speed_mps = 0.88\nspeed_limit_mps = 0.8"),
+     "0.8 is below the planned speed 0.88 m/s", at="speed_limit_mps = 0.8",
+     field="chassis.speed_limit_mps")
+case("nozzle_speed_limit_below_plan.toml",
+     edit("nozzle_speed_mps = 1.4", "nozzle_speed_mps = 1.4\nnozzle_speed_limit_mps = 1.2"),
+     "1.2 is below the planned speed 1.4 m/s", at="nozzle_speed_limit_mps = 1.2",
+     field="arm.nozzle_speed_limit_mps")
 case("path_speed_disagrees.toml", append("[chassis.path]\nspeed_mps = 0.5\n"),
      "0.5 disagrees with `chassis.speed_mps` = 0.88 (set at line", at="\n|speed_mps = 0.5",
      field="chassis.path.speed_mps")
