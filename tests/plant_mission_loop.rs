@@ -279,7 +279,13 @@ fn least_reaction_turret_blends_cut_the_lateral_error_on_the_physics_plant() {
     assert!(c.max_e2_mm < q.max_e2_mm, "{c:?} against {q:?}");
     let p = &PAPER_20A;
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    let a = &shaped.arm_tracking;
+    assert_nozzle_meets_issue_13(&shaped);
+}
+
+/// Issue #13's nozzle figures over a Rapier lap whose two long passes run (2 × 1.714 s at
+/// 1 kHz): the mean |error| within the paper's 2.6 / 1.8 / 1.2 mm, the max within 15 mm.
+fn assert_nozzle_meets_issue_13(m: &ControlMetrics) {
+    let (a, p) = (&m.arm_tracking, &PAPER_20A);
     assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
     assert!(
         a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x
@@ -313,16 +319,5 @@ fn long_side_passes_with_least_reaction_blends_hold_e2_within_5_mm_on_the_physic
     let p = &PAPER_20A;
     assert!(c.max_e2_mm <= 5.0, "{c:?}");
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    // Both long passes run: 2 × 1.714 s at 1 kHz.
-    assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
-    assert!(
-        a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x
-            && a.mean_abs_mm.y <= p.nozzle_mean_abs_mm.y
-            && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
-        "{:?}",
-        a.mean_abs_mm
-    );
-    for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
-        assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
-    }
+    assert_nozzle_meets_issue_13(&m);
 }
