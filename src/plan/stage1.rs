@@ -566,6 +566,19 @@ struct Element {
     end_spray: Option<EndSpray>,
 }
 
+impl Element {
+    /// The element as the pass of `side` that starts at `t_start`.
+    fn pass(&self, side: usize, t_start: f64) -> NozzlePass {
+        NozzlePass {
+            side,
+            path: self.path,
+            speed: self.speed,
+            pitch: self.pitch,
+            t_start,
+        }
+    }
+}
+
 /// Fast plan: where one pass was placed, and the range its reach allowed (chassis time, s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PassOffset {
@@ -631,12 +644,8 @@ fn pass_range(
             };
             let target = pass.target(pass.t_start + u);
             if let Some(end_spray) = aims {
-                let (sin, cos) = p.heading.sin_cos();
-                let turret = [
-                    p.x + cos * base.x - sin * base.y,
-                    p.y + sin * base.x + cos * base.y,
-                ];
-                if !end_spray.axis_strikes(&target.p, turret) {
+                let turret = motion.to_world(&base, &Vector3::zeros());
+                if !end_spray.axis_strikes(&target.p, [turret.x, turret.y]) {
                     return false;
                 }
             }
@@ -1120,13 +1129,7 @@ impl Stage1Plan {
         let s_mid: [f64; 4] = elements.map(|e| e.s_anchor);
         let ranges: [(f64, f64); 4] = std::array::from_fn(|i| {
             let e = &elements[i];
-            let pass = NozzlePass {
-                side: i + 1,
-                path: e.path,
-                speed: e.speed,
-                pitch: e.pitch,
-                t_start: 0.0,
-            };
+            let pass = e.pass(i + 1, 0.0);
             pass_range(
                 model,
                 path,
@@ -1232,12 +1235,8 @@ impl Stage1Plan {
             };
             let t_k1 = profile.ramp_up_s;
             let t_at = |s: f64| t_k1 + (s - s_k1) / v;
-            let passes: [NozzlePass; 4] = std::array::from_fn(|i| NozzlePass {
-                side: i + 1,
-                path: elements[i].path,
-                speed: elements[i].speed,
-                pitch: elements[i].pitch,
-                t_start: t_at(s_mid[i]) + delta[i] - 0.5 * dur[i],
+            let passes: [NozzlePass; 4] = std::array::from_fn(|i| {
+                elements[i].pass(i + 1, t_at(s_mid[i]) + delta[i] - 0.5 * dur[i])
             });
             let t_k: [f64; 5] = std::array::from_fn(|i| match i {
                 0 => t_k1,
