@@ -47,6 +47,14 @@ pub fn locked<T>(f: impl FnOnce(&mut Cleanup) -> T) -> T {
     f(&mut Cleanup(&mut paths))
 }
 
+/// Where a file is written before it is renamed into place: `FILE.partial` (the whole name
+/// kept, so that `run.json` and `run.csv` written together do not share one).
+pub fn partial_path(file: &Path) -> PathBuf {
+    let mut name = file.as_os_str().to_owned();
+    name.push(".partial");
+    PathBuf::from(name)
+}
+
 /// Writes `text` next to `file` and renames it into place, with the cleanup lock held: a
 /// failure leaves no half-written file, and a SIGINT or SIGTERM meanwhile waits, so the file
 /// is then complete under its final name, never half-written under either name.
@@ -61,10 +69,7 @@ pub fn write_atomically(file: &Path, text: &str) -> std::io::Result<()> {
 pub fn write_all_atomically<'a>(
     files: &[(&'a Path, &str)],
 ) -> Result<(), (&'a Path, std::io::Error)> {
-    let tmps: Vec<PathBuf> = files
-        .iter()
-        .map(|(f, _)| f.with_extension("partial"))
-        .collect();
+    let tmps: Vec<PathBuf> = files.iter().map(|(f, _)| partial_path(f)).collect();
     locked(|_| {
         let remove_all = || {
             for tmp in &tmps {

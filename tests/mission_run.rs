@@ -236,3 +236,131 @@ fn the_summary_says_what_each_paper_figure_is() {
     assert!(label("physics", "chassis max e2 (mm)").contains("predicted"));
     assert!(label("model", "chassis max e2 (mm)").contains("no check"));
 }
+
+/// The binary, run from the repository (paths added by the caller).
+fn firetwin_cmd() -> std::process::Command {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_firetwin"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd
+}
+
+/// `firetwin run … --log FILE` into `dir`, with its report beside it: (CSV text, report).
+fn run_with_log(dir: &Path, name: &str) -> (String, serde_json::Value) {
+    let (log, report) = (
+        dir.join(format!("{name}.csv")),
+        dir.join(format!("{name}.json")),
+    );
+    let out = firetwin_cmd()
+        .args([
+            "run",
+            "scenarios/class_20a.toml",
+            "--quiet",
+            "--plant",
+            "model",
+        ])
+        .arg("--log")
+        .arg(&log)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (
+        std::fs::read_to_string(log).unwrap(),
+        without_perf(&std::fs::read(report).unwrap()),
+    )
+}
+
+#[test]
+fn the_control_log_holds_every_control_period_and_gives_back_the_reports_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, report) = run_with_log(dir.path(), "a");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len() as u64, report["sim"]["steps"].as_u64().unwrap());
+    let num = |row: &[&str], name: &str| row[col(name)].parse::<f64>().unwrap();
+    let stage1: Vec<&Vec<&str>> = rows.iter().filter(|r| r[col("stage1")] == "1").collect();
+    assert!(stage1.len() > 1000 && stage1.len() < rows.len());
+    // The report's figures, recomputed from the log by their definitions.
+    let max_abs = |name: &str| stage1.iter().fold(0.0f64, |m, r| m.max(num(r, name).abs()));
+    let chassis = &report["chassis_tracking"];
+    assert_eq!(
+        1e3 * max_abs("e2_m"),
+        chassis["max_e2_mm"].as_f64().unwrap()
+    );
+    assert_eq!(
+        max_abs("e3_rad").to_degrees(),
+        chassis["max_e3_deg"].as_f64().unwrap()
+    );
+    let passes: Vec<_> = stage1
+        .iter()
+        .filter(|r| r[col("arm_phase")] == "pass")
+        .collect();
+    let mean_x = passes
+        .iter()
+        .map(|r| (num(r, "nozzle_x_m") - num(r, "nozzle_ref_x_m")).abs())
+        .sum::<f64>()
+        / passes.len() as f64;
+    let reported = report["arm_tracking"]["mean_abs_mm"]["x"].as_f64().unwrap();
+    assert!((1e3 * mean_x - reported).abs() < 1e-9 * reported.max(1e-3));
+    // Each of the four sides has its pass.
+    for side in ["1", "2", "3", "4"] {
+        assert!(passes.iter().any(|r| r[col("side")] == side), "side {side}");
+    }
+    // Same scenario and seed, same log.
+    let (again, _) = run_with_log(dir.path(), "b");
+    assert!(csv == again, "the log differs between two runs");
+}
+
+#[test]
+fn a_log_in_a_missing_directory_is_refused_before_the_run_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("r.json");
+    let rrd = dir.path().join("r.rrd");
+    let out = firetwin_cmd()
+        .args([
+            "run",
+            "scenarios/class_20a.toml",
+            "--quiet",
+            "--plant",
+            "model",
+        ])
+        .arg("--log")
+        .arg(dir.path().join("missing/log.csv"))
+        .arg("--report")
+        .arg(&report)
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--log") && err.contains("missing"), "{err}");
+    assert!(!report.exists() && !rrd.exists());
+    // The same file for two outputs is refused too, naming both flags.
+    let out = firetwin_cmd()
+        .args([
+            "run",
+            "scenarios/class_20a.toml",
+            "--quiet",
+            "--plant",
+            "model",
+        ])
+        .arg("--log")
+        .arg(&report)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--log") && err.contains("--report"), "{err}");
+    assert!(!report.exists());
+}

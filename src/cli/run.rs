@@ -1,4 +1,4 @@
-//! `firetwin run [SCENARIO] [--report FILE] [--json] [--quiet] [--plant physics|model]`
+//! `firetwin run [SCENARIO] [--report FILE] [--log FILE] [--json] [--quiet] [--plant physics|model]`
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -7,6 +7,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::CliError;
+use firetwin::control_loop::log_csv::samples_csv;
 use firetwin::fire::{Flame, ThermalImage};
 use firetwin::mission::physics::MissionPlant;
 use firetwin::mission::stage2::SprayStop;
@@ -36,6 +37,11 @@ pub struct Args {
     /// Which plant the controllers drive
     #[arg(long, value_enum, default_value = "physics")]
     pub plant: PlantKind,
+    /// Write the control log as CSV to this file: one row per control period, with the
+    /// chassis and arm references, measurements, errors, sideslip, torques and nozzle
+    /// (columns: firetwin::control_loop::log_csv::COLUMNS)
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
     /// Save a Rerun recording to this file (written only if the run completes)
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
@@ -95,6 +101,7 @@ pub fn scenario_path(given: Option<&Path>) -> Result<PathBuf, CliError> {
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let path = scenario_path(args.scenario.as_deref())?;
+    check_outputs(args)?;
     let mission = Mission::prepare(&path)?;
     let bar = (!args.quiet).then(|| {
         let bar = ProgressBar::new((mission.scenario.time.max_sim_s.get() * 1000.0) as u64);
@@ -149,15 +156,64 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         }
     }
     let json = serde_json::to_string_pretty(&report).expect("the report serializes");
-    if let Some(file) = &args.report {
-        write_atomically(file, &json)?;
-    }
+    // The report and the log land together or not at all.
+    let log = args
+        .log
+        .as_ref()
+        .map(|file| (file, samples_csv(&outcome.samples, outcome.stage1_samples)));
+    let files: Vec<(&Path, &str)> = args
+        .report
+        .iter()
+        .map(|f| (f.as_path(), json.as_str()))
+        .chain(log.iter().map(|(f, text)| (f.as_path(), text.as_str())))
+        .collect();
+    firetwin::interrupt::write_all_atomically(&files).map_err(|(file, source)| {
+        CliError::Write {
+            file: file.to_path_buf(),
+            source,
+        }
+    })?;
     if args.json {
         super::emit(&format!("{json}\n"))?;
     } else {
         super::emit(&report.summary())?;
     }
     Ok(ExitCode::from(report.exit_code()))
+}
+
+/// The output files are checked before anything runs, so that a mistyped directory costs no
+/// run and leaves no recording behind: each must lie in an existing directory, and no two
+/// may be the same file.
+fn check_outputs(args: &Args) -> Result<(), CliError> {
+    let outputs = [
+        ("--report", &args.report),
+        ("--log", &args.log),
+        ("--rrd", &args.rrd),
+    ];
+    let given: Vec<(&'static str, &PathBuf)> = outputs
+        .iter()
+        .filter_map(|(flag, file)| file.as_ref().map(|f| (*flag, f)))
+        .collect();
+    for (k, (flag, file)) in given.iter().enumerate() {
+        let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
+        if let Some(dir) = dir.filter(|d| !d.is_dir()) {
+            return Err(CliError::BadArgument {
+                flag,
+                problem: format!(
+                    "{}: the directory {} does not exist",
+                    file.display(),
+                    dir.display()
+                ),
+            });
+        }
+        if let Some((other, _)) = given[..k].iter().find(|(_, f)| f == file) {
+            return Err(CliError::BadArgument {
+                flag,
+                problem: format!("{} is also the {other} file", file.display()),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Writes next to the target and renames (see [`firetwin::interrupt::write_atomically`]).

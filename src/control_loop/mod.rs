@@ -10,9 +10,11 @@
 //! | [`mod@run`] | [`Controllers`] (one control step), [`run()`], [`LoopConfig`], [`RunLog`] |
 //! | [`noise`] | [`SensorNoise`]: the deviations of the readings' noise (the plant's and the faults') |
 //! | [`metrics`] | [`ControlMetrics`]: errors, settle time, torques, timing, chattering, the paper's figures |
+//! | [`log_csv`] | the log as CSV, one row per control period (`firetwin run --log`) |
 //! | [`error`] | [`LoopError`] |
 
 pub mod error;
+pub mod log_csv;
 pub mod metrics;
 pub mod noise;
 pub mod plant;

@@ -28,6 +28,8 @@ pub struct Outcome {
     pub t_end: f64,
     /// Time of the last control step of the Stage I plan (its metrics cover [0, this]).
     pub stage1_end_s: f64,
+    /// How many of `samples` are the Stage I plan's (the ones its metrics are taken over).
+    pub stage1_samples: usize,
     pub agent_used_kg: f64,
     pub valve_open_s: f64,
     pub cells: usize,

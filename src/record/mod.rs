@@ -21,12 +21,13 @@ pub mod sweep_chart;
 mod viewer;
 
 use std::net::{TcpStream, ToSocketAddrs};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::fire::{Flame, ThermalImage};
+use crate::interrupt::partial_path;
 use crate::mission::stage2::SprayStop;
 use crate::mission::timeline::Stage;
 use crate::mission::{Mission, Observer, StepView};
@@ -184,12 +185,6 @@ fn framing(mission: &Mission) -> blueprint::Framing {
             (mission.scenario.camera.height / THERMAL_DOWNSAMPLE).max(1),
         ],
     }
-}
-
-pub(crate) fn partial_path(file: &Path) -> PathBuf {
-    let mut name = file.as_os_str().to_owned();
-    name.push(".partial");
-    PathBuf::from(name)
 }
 
 impl Recorder {
