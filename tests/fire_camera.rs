@@ -328,6 +328,47 @@ fn flicker_over_frames_tells_flame_from_glowing_char() {
     );
 }
 
+/// A dim flame flickers across the threshold: on the 20A crib after Stage I a cell at 7 %
+/// intensity read 341, 351, 353, 344 K over a look's four frames (threshold 350 K, mean
+/// 347.5 K). Frames 2 and 3 each show it as a hot spot, and it flickers by ≈ 10 K less its
+/// trend, so it is a flame, reported at its hottest reading. Beside it, char at 360 → 354 K is
+/// hot in every frame but only cools: not a flame.
+#[test]
+fn a_dim_flame_hot_in_some_frames_only_is_a_flame_and_cooling_char_is_not() {
+    let fire = TestFire::new(FireClass::A, 20).unwrap();
+    let frame = |flame_k: f32, char_k: f32| {
+        let mut img = ThermalImage {
+            width: 4,
+            height: 4,
+            pose: look_at(Point3::new(0.0, -3.0, 0.5), Point3::new(0.0, 0.0, 0.5)),
+            focal_px: 2.0,
+            max_range_m: 10.0,
+            ambient_k: 293.15,
+            temp_k: vec![293.15; 16],
+            range_m: vec![2.75; 16],
+        };
+        img.temp_k[5] = flame_k; // (1, 1)
+        img.temp_k[15] = char_k; // (3, 3), not touching it
+        img
+    };
+    let frames = [
+        frame(341.1, 360.0),
+        frame(351.2, 358.0),
+        frame(353.1, 356.0),
+        frame(344.4, 354.0),
+    ];
+    let flames = detect_flames_in_frames(&frames, &fire, &HotSpotOptions::default());
+    assert_eq!(flames.len(), 1, "{flames:?}");
+    assert_eq!(flames[0].centroid_px, (1.5, 1.5));
+    assert!((flames[0].peak_temp_k - 353.1).abs() < 1e-3, "{flames:?}");
+    // Never above the threshold: not a hot spot in any frame, whatever its flicker.
+    let cooler = frames.clone().map(|mut f| {
+        f.temp_k[5] -= 4.0;
+        f
+    });
+    assert!(detect_flames_in_frames(&cooler, &fire, &HotSpotOptions::default()).is_empty());
+}
+
 /// The frame skips the scene's geometry outside the fire's window (see
 /// `ThermalImage::window_of`): every pixel must still read what a ray cast against the whole
 /// scene reads, from afar, from close by with the fire overflowing the image, from above, from

@@ -427,9 +427,12 @@ pub fn apparent_temperature_k(field: &FireField, i: usize, puffing_hz: f64) -> f
     t + FLICKER_FRACTION * (t - field.model().ambient_k) * swing
 }
 
-/// The flames in a sequence of frames taken from one pose: a pixel belongs to a flame when its
-/// mean reading is above `opts.threshold_k` and its readings, less their straight-line trend
-/// over the frames, span at least `opts.min_flicker_k`. A flame flickers; glowing char only
+/// The flames in a sequence of frames taken from one pose: a pixel belongs to a flame when it
+/// is hot in one frame at least (a reading above `opts.threshold_k`, as [`detect_flames`] asks
+/// of a single frame) and its readings, less their straight-line trend over the frames, span at
+/// least `opts.min_flicker_k`; the flame is located and reported at its hottest readings. (A
+/// dim flame flickers across the threshold: its mean can lie below it while half its frames
+/// show it hot.) A flame flickers; glowing char only
 /// cools (by a trend, which the line takes out, however fast the agent cools it). One frame, or
 /// `min_flicker_k = 0`, is the temperature test alone ([`detect_flames`]). A pixel needs three
 /// readings for the test (a dropped-out reading does not count).
@@ -449,12 +452,14 @@ pub fn detect_flames_in_frames(
     for (k, t) in fused.temp_k.iter_mut().enumerate() {
         // The valid readings' means first: most pixels read below the threshold and need no fit.
         let (mut n, mut sum_x, mut sum_y) = (0usize, 0.0f64, 0.0f64);
+        let mut hottest = f32::NEG_INFINITY;
         for (j, f) in frames.iter().enumerate() {
             let y = f.temp_k[k];
             if !y.is_nan() {
                 n += 1;
                 sum_x += j as f64;
                 sum_y += y as f64;
+                hottest = hottest.max(y);
             }
         }
         if n < 3 {
@@ -462,7 +467,7 @@ pub fn detect_flames_in_frames(
             continue;
         }
         let (mx, my) = (sum_x / n as f64, sum_y / n as f64);
-        if my <= opts.threshold_k {
+        if hottest as f64 <= opts.threshold_k {
             *t = fused.ambient_k as f32;
             continue;
         }
@@ -484,7 +489,7 @@ pub fn detect_flames_in_frames(
                 (lo.min(res), hi.max(res))
             });
         *t = if hi - lo >= opts.min_flicker_k {
-            my as f32
+            hottest
         } else {
             fused.ambient_k as f32
         };
