@@ -80,8 +80,8 @@ fn cases() -> Vec<Case> {
             verdict: "pass",
             reason: "fire out",
             shows: &[
-                // 4× the clean run's e1: the patch visibly costs tracking.
-                ("chassis_tracking.max_e1_mm", 20.0),
+                // 4× the clean run's e1 (3.0 mm): the patch visibly costs tracking.
+                ("chassis_tracking.max_e1_mm", 12.0),
                 ("chassis_tracking.max_sideslip_deg", 20.0),
             ],
         },

@@ -310,10 +310,25 @@ fn the_control_log_holds_every_control_period_and_gives_back_the_reports_figures
         / passes.len() as f64;
     let reported = report["arm_tracking"]["mean_abs_mm"]["x"].as_f64().unwrap();
     assert!((1e3 * mean_x - reported).abs() < 1e-9 * reported.max(1e-3));
-    // Each of the four sides has its pass.
+    // One pass per side that has one, each an unbroken run of control periods over more than
+    // a second (the 20A passes last 1.714 s), on two sides at least.
+    let mut sides = Vec::new();
     for side in ["1", "2", "3", "4"] {
-        assert!(passes.iter().any(|r| r[col("side")] == side), "side {side}");
+        let t: Vec<f64> = passes
+            .iter()
+            .filter(|r| r[col("side")] == side)
+            .map(|r| num(r, "t_s"))
+            .collect();
+        if let (Some(first), Some(last)) = (t.first(), t.last()) {
+            assert!(last - first > 1.0, "side {side}: {first} … {last}");
+            assert!(
+                ((last - first) / 0.001 + 1.0 - t.len() as f64).abs() < 0.5,
+                "side {side}"
+            );
+            sides.push(side);
+        }
     }
+    assert!(sides.len() >= 2, "{sides:?}");
     // Same scenario and seed, same log.
     let (again, _) = run_with_log(dir.path(), "b");
     assert!(csv == again, "the log differs between two runs");

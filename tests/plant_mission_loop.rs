@@ -13,21 +13,22 @@
 //! `[chassis.physics_smc]`. The nozzle compensates the sensed chassis
 //! (`Stage1Plan::arm_reference_compensated`, blended in over each approach).
 //!
-//! Met on this plant (asserted): max e1 ≤ 18.7 mm, max e3 ≤ 1° (against the heading plus the
-//! modelled sideslip, issue #13's specification), nozzle mean X and Z ≤ the paper's 2.6 and
-//! 1.2 mm, nozzle max ≤ 15 mm on every axis.
+//! The shipped scenario plans passes on the crib's long sides only with the turret's
+//! least-reaction blends (`[stage1] passes = "long_sides"`, `turret_blends =
+//! "least_reaction"`): the arm rests in its carry pose through the ends, where the chassis turns
+//! almost all the time, and its swings come where a turn starts or ends, so its reaction takes
+//! less of the tracks' friction.
 //!
-//! Not met, and why (measured, pinned below as regression bounds, not as validation):
-//! * e2 (29.0 mm; 15 mm on the straights): the turret swings while the chassis turns (every
-//!   return and approach runs in a corner), and its reaction moment takes part of the tracks'
-//!   friction, so the sideways speed leaves the slip model's (docs/lateral-error.md); with the
-//!   arm held in carry the lap's e2 is 2.9 mm. Least-reaction turret blends (`[stage1]
-//!   turret_blends`, the second test) take it to 22.7 mm; with no passes on the crib's ends
-//!   as well (`[stage1] passes = "long_sides"`, the third test) to 4.4 mm, within the issue's
-//!   5 mm. The first corner's inward drift, taken while accelerating from rest, went with
-//!   the run-up to cruise before it.
-//! * settle: the 1 mm / 1 mm / 0.05° band is left in every corner.
-//! * nozzle mean Y 1.95 mm against the paper's 1.8 (X 0.26, Z 0.015).
+//! Met on this plant (asserted, the first test): issue #13's figures but settle — max e1 ≤
+//! 18.7 mm, max e2 ≤ 5 mm, max e3 ≤ 1° (against the heading plus the modelled sideslip), the
+//! nozzle's mean within the paper's 2.6 / 1.8 / 1.2 mm and its max within 15 mm.
+//!
+//! Not met: settle. The 1 mm / 1 mm / 0.05° band is left in every corner (e3 0.5°), as it is
+//! with the arm held in carry and no swing at all (0.29°, docs/lateral-error.md).
+//!
+//! What the plan buys (the second test): with four passes and quintic blends (the paper's
+//! plan) e2 is 29.0 mm, with four passes and least-reaction blends 22.7 mm: every return and
+//! approach of the ends' passes reverses the turret in a corner.
 
 use firetwin::control_loop::{run, ControlMetrics, RunLog, PAPER_20A};
 use firetwin::mission::{physics, Mission};
@@ -219,36 +220,23 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         "Stage I took {} s",
         m.timing_s.stage1_s
     );
-    // Met: the paper's e1, e3 within 1°, nozzle mean X and Z; nozzle max within 15 mm.
+    // Met: issue #13's figures but settle.
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    assert!(
-        a.mean_abs_mm.x <= p.nozzle_mean_abs_mm.x && a.mean_abs_mm.z <= p.nozzle_mean_abs_mm.z,
-        "{:?}",
-        a.mean_abs_mm
-    );
-    for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
-        assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
-    }
-    // Not met, for the reasons in the module docs; regression bounds: today's figures (e2
-    // 27.8 mm, on the straights 14.9 mm; nozzle mean Y 1.95 mm) + 20 %.
-    assert!(c.max_e2_mm < 33.4, "{c:?}");
-    assert!(ps.0 < 0.0179, "{ps:?}");
-    assert!(
-        a.mean_abs_mm.y < 2.34,
-        "nozzle mean error {:?} mm",
-        a.mean_abs_mm
-    );
+    assert!(c.max_e2_mm <= 5.0, "{c:?}");
+    assert_nozzle_meets_issue_13(&m);
+    // Not met: settle (module docs). The model-only lap starts at its reference at rest and
+    // stays in the band.
+    assert_eq!(mm.chassis_tracking.settle_s, Some(0.0));
 }
 
-/// The 20A scenario with `[stage1] turret_blends = "least_reaction"`.
-fn mission_20a_least_reaction() -> Mission {
-    mission_20a_with_stage1("turret_blends = \"least_reaction\"\n")
-}
-
-/// The 20A scenario with `keys` in its `[stage1]` table.
+/// The 20A scenario with its `[stage1]` table replaced by `keys`.
 fn mission_20a_with_stage1(keys: &str) -> Mission {
     let file = std::path::Path::new("scenarios/class_20a.toml");
-    let text = std::fs::read_to_string(file).expect("the shipped scenario") + "\n[stage1]\n" + keys;
+    let shipped = std::fs::read_to_string(file).expect("the shipped scenario");
+    let mut doc: toml_edit::DocumentMut = shipped.parse().expect("TOML");
+    let table: toml_edit::DocumentMut = keys.parse().expect("TOML keys");
+    doc["stage1"] = toml_edit::Item::Table(table.as_table().clone());
+    let text = doc.to_string();
     let mut scenario = Scenario::parse(file, &text).expect("parses");
     let model = RobotModel::load(scenario.urdf_path(file)).expect("the shipped URDF");
     scenario
@@ -258,25 +246,48 @@ fn mission_20a_with_stage1(keys: &str) -> Mission {
     Mission::from_parts(scenario, file, model).expect("plans")
 }
 
-/// The turret's least-reaction returns and approaches take less of the tracks' friction
-/// budget in the corners than the quintic ones: on the Rapier plant the 20A lap's max e2
-/// falls (29.0 → 22.7 mm measured, docs/lateral-error.md, session 9), with e1, e3 and the
-/// nozzle still within issue #13's figures.
+/// What the shipped plan buys on the Rapier plant, against the paper's four passes: their
+/// least-reaction blends take less of the tracks' friction budget in the corners than the
+/// quintic ones (max e2 29.0 → 22.7 mm measured, docs/lateral-error.md, session 9), and
+/// dropping the ends' passes, whose returns and approaches reverse the turret in the ends'
+/// corners, takes it under issue #13's 5 mm (4.41 mm, session 10).
 #[test]
-fn least_reaction_turret_blends_cut_the_lateral_error_on_the_physics_plant() {
+fn the_long_sides_least_reaction_plan_holds_e2_where_four_passes_do_not() {
     let lap_metrics = |mission: &Mission| physics_lap(mission).metrics(&mission.model);
-    let quintic = lap_metrics(
+    let quintic = lap_metrics(&mission_20a_with_stage1(
+        "passes = \"every_side\"\nturret_blends = \"quintic\"\n",
+    ));
+    let shaped = lap_metrics(&mission_20a_with_stage1(
+        "passes = \"every_side\"\nturret_blends = \"least_reaction\"\n",
+    ));
+    let shipped = lap_metrics(
         &Mission::prepare(std::path::Path::new("scenarios/class_20a.toml"))
             .expect("the shipped scenario"),
     );
-    let shaped = lap_metrics(&mission_20a_least_reaction());
-    let (q, c) = (&quintic.chassis_tracking, &shaped.chassis_tracking);
+    let (q, c, l) = (
+        &quintic.chassis_tracking,
+        &shaped.chassis_tracking,
+        &shipped.chassis_tracking,
+    );
     println!(
-        "20A Rapier, quintic / least-reaction turret blends: max e1 {:.2} / {:.2} mm, e2 {:.2} / \
-         {:.2} mm, e3 {:.3} / {:.3}°",
-        q.max_e1_mm, c.max_e1_mm, q.max_e2_mm, c.max_e2_mm, q.max_e3_deg, c.max_e3_deg
+        "20A Rapier, four passes quintic / four passes least-reaction / long sides \
+         least-reaction: max e1 {:.2} / {:.2} / {:.2} mm, e2 {:.2} / {:.2} / {:.2} mm, e3 {:.3} / \
+         {:.3} / {:.3}°",
+        q.max_e1_mm,
+        c.max_e1_mm,
+        l.max_e1_mm,
+        q.max_e2_mm,
+        c.max_e2_mm,
+        l.max_e2_mm,
+        q.max_e3_deg,
+        c.max_e3_deg,
+        l.max_e3_deg
     );
     assert!(c.max_e2_mm < q.max_e2_mm, "{c:?} against {q:?}");
+    assert!(
+        c.max_e2_mm > 5.0 && l.max_e2_mm <= 5.0,
+        "{c:?} against {l:?}"
+    );
     let p = &PAPER_20A;
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     assert_nozzle_meets_issue_13(&shaped);
@@ -297,27 +308,4 @@ fn assert_nozzle_meets_issue_13(m: &ControlMetrics) {
     for axis in [a.max_abs_mm.x, a.max_abs_mm.y, a.max_abs_mm.z] {
         assert!(axis <= 15.0, "nozzle max {:?}", a.max_abs_mm);
     }
-}
-
-/// Issue #13's max e2 ≤ 5 mm on the Rapier plant: with passes on the long sides only
-/// (`[stage1] passes = "long_sides"`, the arm in its carry pose over the ends' edges, where
-/// the chassis turns almost all the time) no blend reverses the turret in the ends' corners,
-/// and the least-reaction shaping puts the long sides' turret swings where the chassis' turn
-/// starts and ends (measured 4.41 mm against 29.0 shipped and 15.7 with quintic blends,
-/// docs/lateral-error.md, session 10), with e1, e3 and the nozzle within issue #13's figures.
-#[test]
-fn long_side_passes_with_least_reaction_blends_hold_e2_within_5_mm_on_the_physics_plant() {
-    let mission =
-        mission_20a_with_stage1("passes = \"long_sides\"\nturret_blends = \"least_reaction\"\n");
-    let m = physics_lap(&mission).metrics(&mission.model);
-    let (c, a) = (&m.chassis_tracking, &m.arm_tracking);
-    println!(
-        "20A Rapier, long-side passes, least-reaction blends: max e1 {:.2} mm, e2 {:.2} mm, e3 \
-         {:.3}°, nozzle mean {:?} mm, max {:?} mm",
-        c.max_e1_mm, c.max_e2_mm, c.max_e3_deg, a.mean_abs_mm, a.max_abs_mm
-    );
-    let p = &PAPER_20A;
-    assert!(c.max_e2_mm <= 5.0, "{c:?}");
-    assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    assert_nozzle_meets_issue_13(&m);
 }

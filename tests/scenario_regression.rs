@@ -86,8 +86,23 @@ fn is_tracking(key: &str) -> bool {
     key.starts_with("chassis_tracking.max_e") || key.starts_with("arm_tracking.")
 }
 
+/// A regression band whose absolute floor is wider than 20 % of its value.
+fn at_the_floor(r: &check::Row) -> bool {
+    matches!(
+        r.source,
+        Some((
+            check::expect::Figure {
+                check: FigureCheck::Regression { value, abs, .. },
+                ..
+            },
+            _
+        )) if 0.2 * value.abs() <= abs
+    )
+}
+
 /// Regression check of the shipped tolerance rules: a 2 % change of a timing figure either
-/// way and a 20 % worse tracking figure fall outside their bands, as REGRESSED on the bad
+/// way and a 20 % worse tracking figure (unless 20 % of it is within the band's absolute floor) fall
+/// outside their bands, as REGRESSED on the bad
 /// side and IMPROVED on the good one; the expected values themselves are inside.
 #[test]
 fn the_shipped_bands_catch_a_2_percent_timing_change_and_a_20_percent_worse_tracking_figure() {
@@ -122,6 +137,11 @@ fn the_shipped_bands_catch_a_2_percent_timing_change_and_a_20_percent_worse_trac
         );
         // (A limit may or may not hold 20 % worse: not asked here.)
         for r in rows.iter().filter(|r| !r.figure.ends_with("(spec)")) {
+            if at_the_floor(r) {
+                // 20 % of a figure this small is inside its band's absolute floor (the
+                // nozzle's 1 µm mean Z on the Rapier 20A): no change the floor is for.
+                continue;
+            }
             let want = if is_tracking(&r.figure) {
                 tracking += 1;
                 Status::Regressed
