@@ -30,6 +30,21 @@ fn cold(fire: &TestFire) -> FireField {
     .unwrap()
 }
 
+/// A 4×4 frame at ambient, looking at the crib from 3 m, every pixel 2.75 m deep: the pixels
+/// a test sets are its hot spots.
+fn synthetic_frame() -> ThermalImage {
+    ThermalImage {
+        width: 4,
+        height: 4,
+        pose: look_at(Point3::new(0.0, -3.0, 0.5), Point3::new(0.0, 0.0, 0.5)),
+        focal_px: 2.0,
+        max_range_m: 10.0,
+        ambient_k: 293.15,
+        temp_k: vec![293.15; 16],
+        range_m: vec![2.75; 16],
+    }
+}
+
 fn camera(noise: f64, dropout: f64, seed: u64) -> ThermalCamera {
     ThermalCamera::new(
         CameraConfig {
@@ -246,16 +261,7 @@ fn several_flames_and_connectivity() {
     }
 
     // Synthetic 4×4 frame: two hot pixels touching at a corner.
-    let mut img = ThermalImage {
-        width: 4,
-        height: 4,
-        pose: look_at(Point3::new(0.0, -3.0, 0.5), Point3::new(0.0, 0.0, 0.5)),
-        focal_px: 2.0,
-        max_range_m: 10.0,
-        ambient_k: 293.15,
-        temp_k: vec![293.15; 16],
-        range_m: vec![2.75; 16],
-    };
+    let mut img = synthetic_frame();
     img.temp_k[5] = 1000.0; // (1, 1)
     img.temp_k[10] = 800.0; // (2, 2)
     let eight = detect_flames(&img, &fire, &HotSpotOptions::default());
@@ -337,16 +343,7 @@ fn flicker_over_frames_tells_flame_from_glowing_char() {
 fn a_dim_flame_hot_in_some_frames_only_is_a_flame_and_cooling_char_is_not() {
     let fire = TestFire::new(FireClass::A, 20).unwrap();
     let frame = |flame_k: f32, char_k: f32| {
-        let mut img = ThermalImage {
-            width: 4,
-            height: 4,
-            pose: look_at(Point3::new(0.0, -3.0, 0.5), Point3::new(0.0, 0.0, 0.5)),
-            focal_px: 2.0,
-            max_range_m: 10.0,
-            ambient_k: 293.15,
-            temp_k: vec![293.15; 16],
-            range_m: vec![2.75; 16],
-        };
+        let mut img = synthetic_frame();
         img.temp_k[5] = flame_k; // (1, 1)
         img.temp_k[15] = char_k; // (3, 3), not touching it
         img

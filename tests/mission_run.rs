@@ -237,10 +237,17 @@ fn the_summary_says_what_each_paper_figure_is() {
     assert!(label("model", "chassis max e2 (mm)").contains("no check"));
 }
 
-/// The binary, run from the repository (paths added by the caller).
-fn firetwin_cmd() -> std::process::Command {
+/// `firetwin run scenarios/class_20a.toml --quiet --plant model`, from the repository (the
+/// output flags added by the caller).
+fn run_20a_model() -> std::process::Command {
     let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_firetwin"));
-    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR")).args([
+        "run",
+        "scenarios/class_20a.toml",
+        "--quiet",
+        "--plant",
+        "model",
+    ]);
     cmd
 }
 
@@ -250,14 +257,7 @@ fn run_with_log(dir: &Path, name: &str) -> (String, serde_json::Value) {
         dir.join(format!("{name}.csv")),
         dir.join(format!("{name}.json")),
     );
-    let out = firetwin_cmd()
-        .args([
-            "run",
-            "scenarios/class_20a.toml",
-            "--quiet",
-            "--plant",
-            "model",
-        ])
+    let out = run_20a_model()
         .arg("--log")
         .arg(&log)
         .arg("--report")
@@ -339,14 +339,7 @@ fn a_log_in_a_missing_directory_is_refused_before_the_run_and_nothing_is_written
     let dir = tempfile::tempdir().unwrap();
     let report = dir.path().join("r.json");
     let rrd = dir.path().join("r.rrd");
-    let out = firetwin_cmd()
-        .args([
-            "run",
-            "scenarios/class_20a.toml",
-            "--quiet",
-            "--plant",
-            "model",
-        ])
+    let out = run_20a_model()
         .arg("--log")
         .arg(dir.path().join("missing/log.csv"))
         .arg("--report")
@@ -360,14 +353,7 @@ fn a_log_in_a_missing_directory_is_refused_before_the_run_and_nothing_is_written
     assert!(err.contains("--log") && err.contains("missing"), "{err}");
     assert!(!report.exists() && !rrd.exists());
     // The same file for two outputs is refused too, naming both flags.
-    let out = firetwin_cmd()
-        .args([
-            "run",
-            "scenarios/class_20a.toml",
-            "--quiet",
-            "--plant",
-            "model",
-        ])
+    let out = run_20a_model()
         .arg("--log")
         .arg(&report)
         .arg("--report")
