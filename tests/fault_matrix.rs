@@ -68,9 +68,10 @@ fn cases() -> Vec<Case> {
         Case {
             // A low-friction patch (μ = 0.15) across side 1 of the lap, on the Rapier plant
             // (the model-only plant has no friction). The tracks lose their grip there: with
-            // the track force model the chassis falls 40 mm behind its reference (8× the
-            // clean run's 5.3 mm; the shoe model it replaced lost 0.43 m, see BENCHMARKS.md)
-            // and drifts by more than 20° (the report shows it), while the nozzle,
+            // the track force model and the long sides' plan the chassis falls 15.9 mm behind
+            // its reference (5× the clean run's 3.0 mm; 40 mm against 5.3 with four passes;
+            // the shoe model lost 0.43 m, see BENCHMARKS.md), is pushed 216 mm off its line
+            // and drifts by 22° (the report shows it), while the nozzle,
             // compensating the sensed chassis, still covers the side and the fire goes out.
             name: "low_friction_patch",
             plant: "physics",
