@@ -350,7 +350,7 @@ impl Report {
             sim: Sim {
                 steps: o.steps,
                 sim_s: o.sim_s,
-                stage1_end_s: o.stage1_end_s,
+                stage1_end_s: o.stage1_end_s(),
                 control_period_s: s.time.control_period_s,
             },
             paper: Paper {

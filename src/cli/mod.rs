@@ -109,6 +109,21 @@ pub fn load_robot(given: Option<&Path>) -> Result<RobotModel, CliError> {
 }
 
 /// `--jobs N`: at least 1; without it, one per core.
+/// The directory an output file is to be written in, when it does not exist (checked before
+/// a command does its work, so that a mistyped path costs nothing).
+pub fn missing_dir(file: &Path) -> Option<&Path> {
+    file.parent()
+        .filter(|d| !d.as_os_str().is_empty() && !d.is_dir())
+}
+
+/// [`firetwin::interrupt::write_all_atomically`], its failure naming the file.
+pub fn write_all_atomically(files: &[(&Path, &str)]) -> Result<(), CliError> {
+    firetwin::interrupt::write_all_atomically(files).map_err(|(file, source)| CliError::Write {
+        file: file.to_path_buf(),
+        source,
+    })
+}
+
 pub fn jobs(given: Option<usize>) -> Result<usize, CliError> {
     match given {
         Some(0) => Err(CliError::BadArgument {

@@ -88,8 +88,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ))
         }
     };
-    let parent = args.out.parent().filter(|p| !p.as_os_str().is_empty());
-    if parent.is_some_and(|p| !p.is_dir()) {
+    if super::missing_dir(&args.out).is_some() {
         return Err(bad(
             "--out",
             format!(
@@ -171,12 +170,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(u) = &best_urdf {
         files.push((&urdf_file, u));
     }
-    firetwin::interrupt::write_all_atomically(&files).map_err(|(file, source)| {
-        CliError::Write {
-            file: file.to_path_buf(),
-            source,
-        }
-    })?;
+    super::write_all_atomically(&files)?;
 
     let mut out = String::new();
     let objective = s.objective;

@@ -167,12 +167,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         .map(|f| (f.as_path(), json.as_str()))
         .chain(log.iter().map(|(f, text)| (f.as_path(), text.as_str())))
         .collect();
-    firetwin::interrupt::write_all_atomically(&files).map_err(|(file, source)| {
-        CliError::Write {
-            file: file.to_path_buf(),
-            source,
-        }
-    })?;
+    super::write_all_atomically(&files)?;
     if args.json {
         super::emit(&format!("{json}\n"))?;
     } else {
@@ -195,8 +190,7 @@ fn check_outputs(args: &Args) -> Result<(), CliError> {
         .filter_map(|(flag, file)| file.as_ref().map(|f| (*flag, f)))
         .collect();
     for (k, (flag, file)) in given.iter().enumerate() {
-        let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
-        if let Some(dir) = dir.filter(|d| !d.is_dir()) {
+        if let Some(dir) = super::missing_dir(file) {
             return Err(CliError::BadArgument {
                 flag,
                 problem: format!(
@@ -218,8 +212,5 @@ fn check_outputs(args: &Args) -> Result<(), CliError> {
 
 /// Writes next to the target and renames (see [`firetwin::interrupt::write_atomically`]).
 pub fn write_atomically(file: &Path, text: &str) -> Result<(), CliError> {
-    firetwin::interrupt::write_atomically(file, text).map_err(|source| CliError::Write {
-        file: file.to_path_buf(),
-        source,
-    })
+    super::write_all_atomically(&[(file, text)])
 }

@@ -450,7 +450,8 @@ pub fn detect_flames_in_frames(
     let mut fused = first.clone();
     let mut readings: Vec<(f64, f64)> = Vec::with_capacity(frames.len());
     for (k, t) in fused.temp_k.iter_mut().enumerate() {
-        // The valid readings' means first: most pixels read below the threshold and need no fit.
+        // The valid readings' sums and hottest first: most pixels never read above the
+        // threshold and need no fit.
         let (mut n, mut sum_x, mut sum_y) = (0usize, 0.0f64, 0.0f64);
         let mut hottest = f32::NEG_INFINITY;
         for (j, f) in frames.iter().enumerate() {

@@ -26,8 +26,6 @@ pub struct Outcome {
     pub t_k1: f64,
     pub t_k5: f64,
     pub t_end: f64,
-    /// Time of the last control step of the Stage I plan (its metrics cover [0, this]).
-    pub stage1_end_s: f64,
     /// How many of `samples` are the Stage I plan's (the ones its metrics are taken over).
     pub stage1_samples: usize,
     pub agent_used_kg: f64,
@@ -52,6 +50,15 @@ pub struct Outcome {
     pub sim_s: f64,
     pub ledger: crate::fire::AgentLedger,
     pub samples: Vec<Sample>,
+}
+
+impl Outcome {
+    /// Time of the last control step of the Stage I plan (its metrics cover [0, this]).
+    pub fn stage1_end_s(&self) -> f64 {
+        self.samples[..self.stage1_samples]
+            .last()
+            .map_or(0.0, |s| s.t)
+    }
 }
 
 /// One burning surface's cells: how many, and how many still burn after Stage I and at the end.

@@ -480,7 +480,6 @@ impl<'a, P: Plant> Runner<'a, P> {
             t_k1,
             t_k5,
             t_end,
-            stage1_end_s: self.samples[..stage1_samples].last().map_or(0.0, |s| s.t),
             stage1_samples,
             agent_used_kg: self.extinguisher.used_kg(),
             valve_open_s: self.extinguisher.open_s(),
