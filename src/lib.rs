@@ -68,3 +68,4 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;
+pub mod trials;

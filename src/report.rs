@@ -22,9 +22,20 @@ pub struct Report {
     pub agent: Agent,
     pub flames: Flames,
     pub hold: Hold,
+    /// What this run drew of the scenario's `[variation]` (absent: nothing was varied).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub variation: Option<Variation>,
     pub sim: Sim,
     pub paper: Paper,
     pub perf: Perf,
+}
+
+/// The run's seed and what it drew (see [`crate::scenario::variation`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct Variation {
+    pub seed: u64,
+    #[serde(flatten)]
+    pub drawn: crate::scenario::Draw,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -347,6 +358,10 @@ impl Report {
                 shortened: o.hold_shortened,
                 reignited_at_s: o.reignited_at_s,
             },
+            variation: (!mission.draw.is_empty()).then_some(Variation {
+                seed: s.seed,
+                drawn: mission.draw,
+            }),
             sim: Sim {
                 steps: o.steps,
                 sim_s: o.sim_s,

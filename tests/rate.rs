@@ -1,6 +1,8 @@
 //! `firetwin rate`: the rating ladder as a test engineer uses it. On the model-only plant
 //! with a few rungs (`--ratings`), so that it stays quick; the missions' results are not
-//! pinned here (the planner evolves), only their agreement with `firetwin run`.
+//! pinned here (`tests/library_fires.rs` pins them), only their agreement with `firetwin
+//! run` (one trial a rung with the scenario's own variation, none: exactly `run`'s mission),
+//! and the standard's two-of-three rule over the trials.
 
 mod common;
 
@@ -8,11 +10,23 @@ use std::path::{Path, PathBuf};
 
 use common::{firetwin, json, ok, repo_path, s};
 use firetwin::fire::{FireClass, RatingSource};
-use firetwin::rate::{rating_text, ClassRating, Inversion, RungRow, RungVerdict};
+use firetwin::rate::{
+    rating_text, rule_verdict, ClassRating, Inversion, RungRow, RungSummary, RungVerdict,
+};
 
 const SCENARIO: &str = "scenarios/class_20a.toml";
 
+/// One trial a rung, nothing varied: each rung is exactly `firetwin run`'s mission.
 fn rate(args: &[&str]) -> std::process::Output {
+    let mut all = vec![
+        "rate", SCENARIO, "--quiet", "--plant", "model", "--trials", "1", "--vary", "scenario",
+    ];
+    all.extend_from_slice(args);
+    firetwin(&all)
+}
+
+/// Trials as a user runs them: every source of `[variation]` varied.
+fn rate_trials(args: &[&str]) -> std::process::Output {
     let mut all = vec!["rate", SCENARIO, "--quiet", "--plant", "model"];
     all.extend_from_slice(args);
     firetwin(&all)
@@ -45,13 +59,13 @@ fn single_fire_scenario(dir: &Path, class: &str, rating: u32) -> PathBuf {
 fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ladder.json");
-    // On the model-only plant 20A passes and 55A fails; every tray is attempted (a refused rung,
+    // On the model-only plant 8A passes and 55A fails; every tray is attempted (a refused rung,
     // should one come back, must agree with `run`'s exit 2).
     ok(&rate(&[
         "--class",
         "both",
         "--ratings",
-        "8,20,55",
+        "8,21,55",
         "--jobs",
         "2",
         "--out",
@@ -60,7 +74,7 @@ fn each_rung_agrees_with_a_single_run_of_the_same_fire() {
     let result = json(&out);
     let rows = result["rows"].as_array().unwrap();
     let fires: Vec<&str> = rows.iter().map(|r| r["fire"].as_str().unwrap()).collect();
-    assert_eq!(fires, ["8A", "20A", "55A", "8B", "55B"]);
+    assert_eq!(fires, ["8A", "21A", "55A", "8B", "21B", "55B"]);
     let mut verdicts = Vec::new();
     for row in rows {
         let fire = row["fire"].as_str().unwrap();
@@ -168,7 +182,7 @@ fn csv_and_json_hold_the_same_rows_and_stdout_the_rating() {
     let csv_file = dir.path().join("r.csv");
     let out = rate(&[
         "--ratings",
-        "8,20",
+        "8,21",
         "--out",
         s(&json_file),
         "--out",
@@ -336,6 +350,10 @@ fn bad_input_exits_2_names_the_file_and_field_and_writes_nothing() {
         (vec!["--out", s(&txt)], "--out"),
         (vec!["--ratings", "7"], "--ratings"),
         (vec!["--class", "B", "--ratings", "20"], "--ratings"),
+        // The paper's 20A is a scenario, not a rung of the standard's ladder.
+        (vec!["--ratings", "20"], "--ratings"),
+        (vec!["--ratings", "8,8"], "--ratings"),
+        (vec!["--trials", "0"], "--trials"),
         (vec!["--jobs", "0"], "--jobs"),
     ] {
         let mut all = args.clone();
@@ -363,6 +381,10 @@ fn a_scenario_whose_own_fire_is_refused_still_rates_the_others() {
         "both",
         "--ratings",
         "13,34",
+        "--trials",
+        "1",
+        "--vary",
+        "scenario",
     ]);
     ok(&out);
     let stdout = String::from_utf8(out.stdout).unwrap();
@@ -376,7 +398,16 @@ fn a_scenario_whose_own_fire_is_refused_still_rates_the_others() {
 }
 
 fn row(class: FireClass, rating: u32, verdict: RungVerdict) -> RungRow {
-    let mut r = RungRow::refused(firetwin::rate::Rung { class, rating }, "synthetic".into());
+    trial(class, rating, 1, verdict)
+}
+
+fn trial(class: FireClass, rating: u32, trial: usize, verdict: RungVerdict) -> RungRow {
+    let mut r = RungRow::refused(
+        firetwin::rate::Rung { class, rating },
+        trial,
+        trial as u64,
+        "synthetic".into(),
+    );
     r.verdict = verdict;
     r
 }
@@ -400,7 +431,8 @@ fn the_ladder_reports_the_highest_pass_and_every_pass_above_a_fail() {
         row(B, 21, Pass),
         row(B, 34, Fail),
     ];
-    let a = ClassRating::of(A, &rows);
+    let rungs = RungSummary::all(&rows);
+    let a = ClassRating::of(A, &rungs);
     assert_eq!(a.highest_passed, Some(55));
     assert_eq!(
         a.non_monotone,
@@ -424,14 +456,113 @@ fn the_ladder_reports_the_highest_pass_and_every_pass_above_a_fail() {
     );
     assert_eq!(a.refused, [5]);
     // A refused rung below a pass is not a failure of the extinguisher: monotone.
-    let b = ClassRating::of(B, &rows);
+    let b = ClassRating::of(B, &rungs);
     assert_eq!(b.highest_passed, Some(21));
     assert!(b.non_monotone.is_empty());
     assert_eq!(b.refused, [13]);
     assert_eq!(rating_text(&[a.clone(), b]), "55A 21B");
     // A class with no pass is left out of the rating; none at all is "none".
-    let none = ClassRating::of(B, &[row(B, 8, Fail), row(B, 13, Refused)]);
+    let none = ClassRating::of(
+        B,
+        &RungSummary::all(&[row(B, 8, Fail), row(B, 13, Refused)]),
+    );
     assert_eq!(none.highest_passed, None);
     assert_eq!(rating_text(&[a, none.clone()]), "55A");
     assert_eq!(rating_text(&[none]), "none");
+}
+
+#[test]
+fn a_rung_stands_by_two_of_its_first_three_trials() {
+    use RungVerdict::{Fail, Pass, Refused};
+    assert_eq!(rule_verdict(&[Pass, Fail, Pass]), Pass);
+    assert_eq!(rule_verdict(&[Fail, Pass, Fail]), Fail);
+    // Only the first three count: two passes there stand whatever follows, and the rest
+    // cannot lift two failures.
+    assert_eq!(rule_verdict(&[Pass, Pass, Fail, Fail, Fail, Fail]), Pass);
+    assert_eq!(rule_verdict(&[Fail, Fail, Pass, Pass, Pass, Pass]), Fail);
+    // A refused trial is not a pass.
+    assert_eq!(rule_verdict(&[Pass, Refused, Fail]), Fail);
+    assert_eq!(rule_verdict(&[Refused, Refused, Refused]), Refused);
+    // Fewer than three: every one must pass.
+    assert_eq!(rule_verdict(&[Pass, Pass]), Pass);
+    assert_eq!(rule_verdict(&[Pass, Fail]), Fail);
+}
+
+#[test]
+fn the_point_estimate_and_inverted_pass_rates_come_from_all_trials() {
+    use FireClass::A;
+    use RungVerdict::{Fail, Pass};
+    // 10 trials each: 13A 10/10, 21A 3/10, 27A 10/10 (inverted beyond the intervals),
+    // 34A 9/10 with its first three 2 of 3.
+    let mut rows = Vec::new();
+    for (rating, passes) in [(13, 10), (21, 3), (27, 10), (34, 9)] {
+        for i in 0..10 {
+            // 34A's one failure is its second trial.
+            let pass = if rating == 34 { i != 1 } else { i < passes };
+            rows.push(trial(A, rating, i + 1, if pass { Pass } else { Fail }));
+        }
+    }
+    let rungs = RungSummary::all(&rows);
+    assert_eq!(rungs.len(), 4);
+    assert_eq!((rungs[1].passes, rungs[1].trials), (3, 10));
+    assert_eq!(rungs[1].rule, Pass, "21A's first three trials pass");
+    let [lo, hi] = rungs[1].interval_95.unwrap();
+    assert!(
+        (lo - 0.1078).abs() < 1e-3 && (hi - 0.6032).abs() < 1e-3,
+        "{lo} {hi}"
+    );
+    let a = ClassRating::of(A, &rungs);
+    assert_eq!(a.highest_passed, Some(34));
+    assert_eq!(a.point_estimate, Some(34), "9 of 10 is the 90 % share");
+    assert_eq!(
+        a.inverted_rates,
+        [Inversion {
+            passed: 27,
+            failed: 21
+        }]
+    );
+    // Four trials: no interval.
+    let few = RungSummary::all(&rows[..4]);
+    assert!(few[0].interval_95.is_none());
+}
+
+#[test]
+fn trials_give_the_rule_s_rating_with_each_rung_s_passes_and_intervals_from_five() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("trials.json");
+    let three = rate_trials(&["--ratings", "5,8", "--out", s(&out)]);
+    ok(&three);
+    let stdout = String::from_utf8(three.stdout).unwrap();
+    let result = json(&out);
+    assert_eq!(result["rate"]["trials"], 3);
+    assert_eq!(result["rate"]["vary_all"], true);
+    assert_eq!(result["rows"].as_array().unwrap().len(), 6);
+    assert!(
+        stdout.contains("by two of the first three trials"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("point estimate: "), "{stdout}");
+    for rung in result["rungs"].as_array().unwrap() {
+        let fire = rung["fire"].as_str().unwrap();
+        let passes = format!("{}/3", rung["passes"]);
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with(&format!("{fire} ")))
+            .unwrap();
+        assert!(line.contains(&passes), "{line}");
+        assert!(rung["interval_95"].is_null(), "no interval from 3 trials");
+    }
+    // Trials of one rung differ (each its own seed), and a rung's trial i has the seed of
+    // trial i of every other rung.
+    let rows = result["rows"].as_array().unwrap();
+    assert_ne!(rows[0]["seed"], rows[1]["seed"]);
+    assert_eq!(rows[0]["seed"], rows[3]["seed"]);
+    assert!(!stdout.contains("20A"), "{stdout}");
+    let five = rate_trials(&["--ratings", "5", "--trials", "5", "--out", s(&out)]);
+    ok(&five);
+    let result = json(&out);
+    let interval = result["rungs"][0]["interval_95"].as_array().unwrap();
+    assert_eq!(interval.len(), 2);
+    let stdout = String::from_utf8(five.stdout).unwrap();
+    assert!(stdout.contains("–"), "{stdout}");
 }

@@ -68,6 +68,8 @@ pub enum CliError {
     #[error(transparent)]
     Rate(#[from] firetwin::rate::RateError),
     #[error(transparent)]
+    Trials(#[from] firetwin::trials::TrialsError),
+    #[error(transparent)]
     Optimize(#[from] firetwin::optimize::OptimizeError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },

@@ -35,11 +35,20 @@ pub struct Args {
     /// own fire class)
     #[arg(long, value_enum)]
     pub class: Option<ClassChoice>,
-    /// Only these ratings of the ladder, e.g. `13,20,27` (each a library rating of a chosen
-    /// class; default: every rating of the library — A: 5 8 13 20 21 27 34 43 55 70 89 113
-    /// 144, B: 8 13 21 34 55 70 89 113 144 183 233 377)
+    /// Only these rungs of the standard's ladder, e.g. `13,21,27` (default: every rung —
+    /// A: 5 8 13 21 27 34 43 55, B: 8 13 21 34 55 70 89 113 144 183 233; the paper's 20A and
+    /// the ISO 11601 sizes are run with `firetwin run`)
     #[arg(long, value_name = "N,…", value_delimiter = ',')]
     pub ratings: Option<Vec<u32>>,
+    /// Trials per rung, each with its own seed; a rung stands when two of its first three
+    /// are put out (the standard's rule). From 5 trials each rung's pass probability is
+    /// given with its 95 % Wilson interval
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub trials: usize,
+    /// What the trials vary: every source of `[variation]` (`all`), or only what the
+    /// scenario's own `[variation] vary` lists (`scenario`)
+    #[arg(long, value_enum, default_value = "all")]
+    pub vary: super::run::VaryChoice,
     /// Rungs run at the same time (default: one per core)
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -80,7 +89,19 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             flag: "--ratings",
             problem,
         })?;
-    let rate = Rate::new(&path, rungs, args.plant)?;
+    if !(1..=10_000).contains(&args.trials) {
+        return Err(CliError::BadArgument {
+            flag: "--trials",
+            problem: format!("{} is not a number of trials in 1..=10000", args.trials),
+        });
+    }
+    let rate = Rate::new(
+        &path,
+        rungs,
+        args.plant,
+        args.trials,
+        args.vary == super::run::VaryChoice::All,
+    )?;
     // Opened before the rungs run: a path that cannot be written is refused first.
     let chart = args
         .rrd
@@ -90,9 +111,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let progress = if args.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(rate.rungs.len() as u64).with_style(
+        ProgressBar::new(rate.missions() as u64).with_style(
             ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} rungs, eta {eta}",
+                "{elapsed_precise} [{bar:30}] {pos}/{len} trials, eta {eta}",
             )
             .expect("a valid template")
             .progress_chars("=> "),
@@ -104,7 +125,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if !args.quiet {
         let count = |v: RungVerdict| result.rows.iter().filter(|r| r.verdict == v).count();
         eprintln!(
-            "firetwin: rate: {} rungs ({} pass, {} fail, {} refused) in {:.2} s with {jobs} job(s)",
+            "firetwin: rate: {} rungs, {} trials ({} pass, {} fail, {} refused) in {:.2} s with {jobs} job(s)",
+            result.rungs.len(),
             result.rows.len(),
             count(RungVerdict::Pass),
             count(RungVerdict::Fail),

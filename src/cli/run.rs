@@ -48,6 +48,27 @@ pub struct Args {
     /// Stream the recording to a running Rerun viewer
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = firetwin::record::DEFAULT_VIEWER_URL)]
     pub connect: Option<String>,
+    /// Run N trials, each with its own seed drawn from the scenario's and every source of
+    /// `[variation]` varied: passes / N with its 95 % Wilson interval and the spread of the
+    /// main figures (`--report FILE` / `--json`: the trials as JSON). Exit 0 once they ran
+    #[arg(long, value_name = "N", conflicts_with_all = ["log", "rrd", "connect"])]
+    pub trials: Option<usize>,
+    /// What the trials vary: every source of `[variation]` (`all`), or only what the
+    /// scenario's own `[variation] vary` lists (`scenario`)
+    #[arg(long, value_enum, default_value = "all", requires = "trials")]
+    pub vary: VaryChoice,
+    /// Trials run at the same time (default: one per core)
+    #[arg(long, value_name = "N", requires = "trials")]
+    pub jobs: Option<usize>,
+}
+
+/// What trials vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum VaryChoice {
+    /// Every source of `[variation]`.
+    All,
+    /// Only the sources the scenario's `[variation] vary` lists.
+    Scenario,
 }
 
 /// Progress on stderr (simulated time and stage), and the recording if one was asked for.
@@ -102,6 +123,9 @@ pub fn scenario_path(given: Option<&Path>) -> Result<PathBuf, CliError> {
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let path = scenario_path(args.scenario.as_deref())?;
     check_outputs(args)?;
+    if let Some(n) = args.trials {
+        return run_trials(args, &path, n);
+    }
     let mission = Mission::prepare(&path)?;
     let bar = (!args.quiet).then(|| {
         let bar = ProgressBar::new((mission.scenario.time.max_sim_s.get() * 1000.0) as u64);
@@ -174,6 +198,41 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         super::emit(&report.summary())?;
     }
     Ok(ExitCode::from(report.exit_code()))
+}
+
+/// `run --trials N`: the trials' summary (or JSON), exit 0 once they ran.
+fn run_trials(args: &Args, path: &Path, n: usize) -> Result<ExitCode, CliError> {
+    if !(1..=100_000).contains(&n) {
+        return Err(CliError::BadArgument {
+            flag: "--trials",
+            problem: format!("{n} is not a number of trials in 1..=100000"),
+        });
+    }
+    let jobs = super::jobs(args.jobs)?;
+    let trials = firetwin::trials::Trials::new(path, n, args.plant, args.vary == VaryChoice::All)?;
+    let progress = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(n as u64).with_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} trials, eta {eta}",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        )
+    };
+    let result = trials.run(jobs, &progress)?;
+    progress.finish_and_clear();
+    let json = result.to_json();
+    if let Some(file) = &args.report {
+        write_atomically(file, &json)?;
+    }
+    if args.json {
+        super::emit(&json)?;
+    } else {
+        super::emit(&result.text())?;
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// The output files are checked before anything runs, so that a mistyped directory costs no

@@ -259,8 +259,11 @@ impl ControlMetrics {
                     std::array::from_fn(|i| m[i].max(x.e[i].abs()))
                 })
         };
-        let all = max_e(0.0);
-        let after = max_e(settle_s.unwrap_or(f64::INFINITY));
+        // The max figures are Stage I's from K1 on: the start from Home, and the placement's
+        // error there, are settle's to report, not theirs.
+        let t_k1 = plan.k()[0].t;
+        let all = max_e(t_k1);
+        let after = max_e(settle_s.unwrap_or(f64::INFINITY).max(t_k1));
         let chassis_tracking = ChassisTracking {
             max_e1_mm: 1e3 * all[0],
             max_e2_mm: 1e3 * all[1],
@@ -272,10 +275,12 @@ impl ControlMetrics {
             settle_band: *band,
             max_sideslip_deg: samples
                 .iter()
+                .filter(|x| x.t >= t_k1)
                 .fold(0.0f64, |m, x| m.max(x.sideslip.abs()))
                 .to_degrees(),
             max_sideslip_model_deg: samples
                 .iter()
+                .filter(|x| x.t >= t_k1)
                 .fold(0.0f64, |m, x| m.max(x.sideslip_model.abs()))
                 .to_degrees(),
         };

@@ -259,6 +259,8 @@ pub struct Controllers {
     dt: f64,
     model: RobotModel,
     anticipation: Anticipation,
+    /// The sideslip the last step steered the course by (for [`Self::measure_truth`]).
+    last_ff: SideslipFeedForward,
 }
 
 impl Controllers {
@@ -276,6 +278,7 @@ impl Controllers {
             dt: config.control_period_s,
             model: model.clone(),
             anticipation: Anticipation::default(),
+            last_ff: SideslipFeedForward::default(),
         })
     }
 
@@ -309,6 +312,7 @@ impl Controllers {
             Some(ahead) => self.anticipation.at(&self.slip, t, &ahead),
             None => SideslipFeedForward::along(&self.slip, cref),
         };
+        self.last_ff = ff;
         let course = ff.course_of(&c);
         let chassis_out = self.chassis_smc.update(&course, cref);
         let arm_out = self
@@ -358,6 +362,31 @@ impl Controllers {
             nozzle_ref: arr3(&nozzle_ref),
             nozzle: arr3(&nozzle),
         })
+    }
+}
+
+impl Controllers {
+    /// The last step's figures taken at the plant's `truth` instead of what the controllers
+    /// read: the chassis errors (against the same reference and the same course the step
+    /// steered), the chassis, the joints, the sideslip and the nozzle. Tracking is judged on
+    /// the true pose, never on the sensed one.
+    pub fn measure_truth(&self, sample: &mut Sample, truth: &Sensed, cref: &ChassisReference) {
+        let c = truth.chassis;
+        let course = self.last_ff.course_of(&c);
+        let (e, _) = self.chassis_smc.errors(&course, cref);
+        sample.e = e;
+        sample.chassis = [c.x, c.y, c.phi, c.v, c.w];
+        sample.sideslip =
+            (truth.v_lateral / c.v.max(crate::control::slip::SIDESLIP_MIN_SPEED_MPS)).atan();
+        sample.q = [truth.q[0], truth.q[1], truth.q[2], truth.q[3]];
+        let actual = ChassisMotion {
+            x: c.x,
+            y: c.y,
+            phi: c.phi,
+            ..Default::default()
+        };
+        let nozzle = actual.to_world(&self.base, &self.model.fk(&truth.q));
+        sample.nozzle = [nozzle[0], nozzle[1], nozzle[2]];
     }
 }
 

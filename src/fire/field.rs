@@ -125,9 +125,19 @@ pub struct FireField {
     cloud: Vec<Vec<(u32, f64)>>,
 }
 
-/// For each cell, the cells within 3σ of its centre with their shares of a cloud raised
-/// there: ∝ area · exp(−d²/2σ²). Empty when the agent raises no cloud.
-fn cloud_kernel(fire: &TestFire, effect: &AgentEffect) -> Vec<Vec<(u32, f64)>> {
+/// How long the powder cloud raised by a strike stays airborne before it settles (s): the
+/// wind carries it this long. Chosen: a rebounding cloud settles over the nearby fuel within
+/// a few tenths of a second at the jet's speeds.
+pub const CLOUD_AIRBORNE_S: f64 = 0.3;
+
+/// For each cell, the cells within 3σ of its centre moved by `drift` (the wind's carry) with
+/// their shares of a cloud raised there: ∝ area · exp(−d²/2σ²). Empty when the agent raises
+/// no cloud. A cloud carried beyond every cell has an empty row: it settles on the ground.
+fn cloud_kernel(
+    fire: &TestFire,
+    effect: &AgentEffect,
+    drift: Vector3<f64>,
+) -> Vec<Vec<(u32, f64)>> {
     let cells = fire.cells();
     if effect.cloud_fraction <= 0.0 {
         return vec![Vec::new(); cells.len()];
@@ -137,11 +147,12 @@ fn cloud_kernel(fire: &TestFire, effect: &AgentEffect) -> Vec<Vec<(u32, f64)>> {
     cells
         .iter()
         .map(|from| {
+            let centre = from.centre + drift;
             let mut row: Vec<(u32, f64)> = cells
                 .iter()
                 .enumerate()
                 .filter_map(|(j, to)| {
-                    let d2 = (to.centre - from.centre).norm_squared();
+                    let d2 = (to.centre - centre).norm_squared();
                     (d2 <= cutoff2)
                         .then(|| (j as u32, to.area_m2 * (-d2 / (2.0 * sigma * sigma)).exp()))
                 })
@@ -195,7 +206,7 @@ impl FireField {
         effect.validate()?;
         let n = fire.cell_count();
         let ambient = model.ambient_k;
-        let cloud = cloud_kernel(fire, &effect);
+        let cloud = cloud_kernel(fire, &effect, Vector3::zeros());
         Ok(FireField {
             fire_label: fire.label(),
             n_cells: n,
@@ -482,12 +493,37 @@ impl FireField {
         if dispersed > 0.0 {
             // Taken out while it is read, so that the loop borrows no `self`.
             let cloud = std::mem::take(&mut self.cloud);
+            if cloud[i].is_empty() {
+                // Carried by the wind beyond every cell of the fire.
+                self.ledger.lost_ground_kg += dispersed;
+            }
             for &(j, share) in &cloud[i] {
                 self.add_agent(j as usize, dispersed * share);
             }
             self.cloud = cloud;
         }
         self.add_agent(i, kg - dispersed);
+    }
+
+    /// The powder cloud carried by a wind of `wind_mps` (world, m/s) for
+    /// [`CLOUD_AIRBORNE_S`] before it settles.
+    pub fn blow_cloud(&mut self, fire: &TestFire, wind_mps: Vector3<f64>) {
+        self.cloud = cloud_kernel(fire, &self.effect, wind_mps * CLOUD_AIRBORNE_S);
+    }
+
+    /// Each burning cell's fuel intensity at the attack (the pre-burn leaves a fire unevenly
+    /// involved): `fuel[i]` in (0, 1] for cell i, its flame temperature with it.
+    pub fn set_preburn_fuel(&mut self, fuel: &[f64]) {
+        for (i, &f) in fuel.iter().enumerate().take(self.n_cells) {
+            if !self.phase[i].is_burning() {
+                continue;
+            }
+            let m = &self.model;
+            let rho = self.agent_kg[i] / self.area_m2[i];
+            self.fuel[i] = f;
+            self.intensity[i] = f * (1.0 - rho / self.effect.extinguish_kg_m2).max(0.0);
+            self.temp_k[i] = m.ambient_k + self.intensity[i] * (m.flame_temp_k - m.ambient_k);
+        }
     }
 
     pub(crate) fn ledger_mut(&mut self) -> &mut AgentLedger {

@@ -81,6 +81,8 @@ pub struct Mission {
     pub physics_run_config: LoopConfig,
     /// Agent mass flow while the valve is open (charge / discharge time).
     pub flow_kg_s: f64,
+    /// What this run drew of the scenario's `[variation]`.
+    pub draw: crate::scenario::Draw,
 }
 
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
@@ -137,6 +139,7 @@ impl Mission {
     ) -> Result<Self, MissionError> {
         let ValidParts {
             scenario,
+            draw,
             fire_model,
             agent_effect,
             run_config,
@@ -201,6 +204,7 @@ impl Mission {
             physics_run_config,
             flow_kg_s,
             scenario,
+            draw,
         })
     }
 
@@ -282,18 +286,26 @@ impl Mission {
         Ok((stage1, top))
     }
 
+    /// Where the chassis is put down at Home, at rest: its reference there, off it by the
+    /// placement this run drew (along and across the reference's heading, and in heading).
+    pub fn home_pose(&self) -> crate::control::ChassisState {
+        let home = self.stage1.chassis_reference(0.0);
+        let [along, across, heading_deg] = self.draw.placement.unwrap_or([0.0; 3]);
+        let (s, c) = home.phi.sin_cos();
+        crate::control::ChassisState {
+            x: home.x + along * c - across * s,
+            y: home.y + along * s + across * c,
+            phi: home.phi + heading_deg.to_radians(),
+            v: 0.0,
+            w: 0.0,
+        }
+    }
+
     /// The model-only plant (Eq. 5 + Eq. 9) at Home with the arm in its carry pose.
     pub fn model_plant(&self) -> ModelPlant {
-        let start = self.stage1.chassis_reference(0.0);
         ModelPlant::new(
             crate::control_loop::dynamics(&self.model, &self.run_config),
-            crate::control::ChassisState {
-                x: start.x,
-                y: start.y,
-                phi: start.phi,
-                v: 0.0,
-                w: 0.0,
-            },
+            self.home_pose(),
             self.stage1.q_carry(),
             Vector4::zeros(),
             DisturbanceSignal::new(

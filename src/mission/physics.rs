@@ -27,7 +27,7 @@ fn obstacles(mission: &Mission) -> Vec<Obstacle> {
 /// The Rapier plant at Home with the arm in its carry pose. It drives through the control
 /// loop's [`crate::control_loop::Plant`] interface (see `sim::control_loop`).
 pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
-    let home = mission.stage1.chassis_reference(0.0);
+    let home = mission.home_pose();
     let q = mission.stage1.q_carry();
     let config = plant_config(mission);
     let initial = InitialState {

@@ -1,7 +1,7 @@
 //! One run of a prepared mission on a plant: the control periods of each segment, the
 //! valve, the fire's updates, the camera's looks, Stage II's stops, and the outcome.
 
-use nalgebra::{Point3, Vector4};
+use nalgebra::{Point3, Vector3, Vector4};
 
 use crate::control_loop::{
     ControlMetrics, Controllers, Lookahead, LoopConfig, Plant, RunLog, Sample, Sensed,
@@ -60,8 +60,25 @@ impl<'a, P: Plant> Runner<'a, P> {
         let start = plant.sense();
         let controllers = Controllers::new(&m.model, config, &start)
             .expect("the run configuration was validated in prepare");
-        let field = FireField::new(&m.fire, m.fire_model.clone(), m.agent_effect.clone())
+        let mut field = FireField::new(&m.fire, m.fire_model.clone(), m.agent_effect.clone())
             .expect("the calibrations were validated in prepare");
+        if let Some(unevenness) = m.draw.preburn_unevenness {
+            let fuel = crate::scenario::variation::preburn_fuel(
+                m.fire.cell_count(),
+                unevenness,
+                m.draw.fuel_seed,
+            );
+            field.set_preburn_fuel(&fuel);
+        }
+        if m.draw.wind.is_some() {
+            let [wx, wy] = m.draw.wind_vector();
+            field.blow_cloud(&m.fire, nalgebra::Vector3::new(wx, wy, 0.0));
+        }
+        let pose_correlation_s = if m.draw.sensors {
+            m.scenario.variation.pose_correlation_s
+        } else {
+            0.0
+        };
         let camera = ThermalCamera::new(m.scenario.camera.clone(), m.scenario.seed)
             .expect("the camera was validated in prepare");
         let home_camera = camera.on_stream(HOME_FRAME_STREAM);
@@ -87,7 +104,12 @@ impl<'a, P: Plant> Runner<'a, P> {
             ending: None,
             last_reference: m.stage1.chassis_reference(0.0),
             config: *config,
-            sensors: faults::FaultySensors::new(&m.scenario.faults, m.scenario.seed),
+            sensors: faults::FaultySensors::new(
+                &m.scenario.faults,
+                m.scenario.seed,
+                pose_correlation_s,
+                dt,
+            ),
         }
     }
 
@@ -146,6 +168,10 @@ impl<'a, P: Plant> Runner<'a, P> {
                 }
             };
             sample.phase = reference.arm.phase;
+            if !self.m.scenario.faults.sensors_exact() {
+                self.controllers
+                    .measure_truth(&mut sample, &sensed, &reference.chassis);
+            }
             let requested = self.extinguisher.requested(reference.valve_open);
             let spray = self.valve(requested, &sensed);
             self.steps += 1;
@@ -189,6 +215,10 @@ impl<'a, P: Plant> Runner<'a, P> {
         };
         let (origin, axis) = nozzle_world(&self.m.model, &motion, &sensed.q);
         let sp = &self.m.scenario.spray;
+        // A wind bends the jet: the agent leaves at the jet's speed along the nozzle's axis
+        // and drifts with the air.
+        let [wx, wy] = self.m.draw.wind_vector();
+        let axis = axis.normalize() * sp.jet_speed_mps.get() + Vector3::new(wx, wy, 0.0);
         let spray = Spray {
             origin,
             axis: nalgebra::Unit::new_normalize(axis),

@@ -1,6 +1,7 @@
-//! A rating ladder as charts (`firetwin rate … --rrd FILE`): each rung's figures against
-//! its rating, one series per fire class, so that the viewer shows, say, the total time over
-//! the rating of the class A cribs beside the discharge time.
+//! A rating ladder as charts (`firetwin rate … --rrd FILE`): each rung's figures over its
+//! trials against its rating, one series per fire class: the pass probability with its 95 %
+//! interval (where there are enough trials), and the median total time beside the discharge
+//! time, agent and cells still burning.
 //!
 //! The timeline is `rating` (a sequence: the rung's rating, 5 … 144 for A, 8 … 377 for B).
 //! Each chart is an entity `rate/CHART` with one child per class (`rate/time_s/A`), whose
@@ -11,13 +12,13 @@ use std::path::Path;
 
 use super::chart::{grid, log_figures, style_series, ChartFile};
 use super::RecordError;
-use crate::rate::{Definition, RateFile, RungRow, RungVerdict};
+use crate::rate::{Definition, RateFile, RungSummary, RungVerdict};
 
 /// The timeline the rungs are logged on.
 pub const TIMELINE: &str = "rating";
 
-/// A chart's series: its legend name and how to read it from a rung's row.
-type Figure = (&'static str, fn(&RungRow) -> Option<f64>);
+/// A chart's series: its legend name and how to read it from a rung's summary.
+type Figure = (&'static str, fn(&RungSummary) -> Option<f64>);
 
 /// One chart: entity name, title (with units) and its series.
 struct Chart {
@@ -26,8 +27,8 @@ struct Chart {
     series: &'static [Figure],
 }
 
-fn verdict(row: &RungRow) -> Option<f64> {
-    Some(match row.verdict {
+fn verdict(row: &RungSummary) -> Option<f64> {
+    Some(match row.rule {
         RungVerdict::Pass => 1.0,
         RungVerdict::Fail => 0.0,
         RungVerdict::Refused => -1.0,
@@ -39,25 +40,38 @@ const CHARTS: &[Chart] = &[
         name: "time_s",
         title: "Mission times (s)",
         series: &[
-            ("total (K1 → End)", |r| r.total_s),
-            ("Stage I", |r| r.stage1_s),
+            ("total (K1 → End), median", |r| {
+                r.total_s.map(|s| s.median)
+            }),
+            ("total, slowest trial", |r| r.total_s.map(|s| s.max)),
             ("discharge", |r| r.discharge_s),
         ],
     },
     Chart {
         name: "agent_kg",
         title: "Agent used (kg)",
-        series: &[("agent used", |r| r.agent_used_kg)],
+        series: &[("agent used, median", |r| r.agent_used_kg.map(|s| s.median))],
     },
     Chart {
         name: "burning_cells",
         title: "Cells still burning at the end (count)",
-        series: &[("burning cells", |r| r.burning_cells.map(|c| c as f64))],
+        series: &[("burning cells, median", |r| {
+            r.burning_cells.map(|s| s.median)
+        })],
+    },
+    Chart {
+        name: "pass_probability",
+        title: "Pass probability, with its 95 % Wilson interval",
+        series: &[
+            ("pass probability", |r| Some(r.pass_probability)),
+            ("interval low", |r| r.interval_95.map(|[lo, _]| lo)),
+            ("interval high", |r| r.interval_95.map(|[_, hi]| hi)),
+        ],
     },
     Chart {
         name: "verdict",
-        title: "Verdict (pass 1, fail 0, refused −1)",
-        series: &[("verdict", verdict)],
+        title: "Rung by the two-of-three rule (stands 1, falls 0, refused −1)",
+        series: &[("rule", verdict)],
     },
 ];
 
@@ -74,7 +88,7 @@ pub fn write(chart: ChartFile, result: &RateFile) -> Result<(), RecordError> {
 fn log(rec: &rerun::RecordingStream, result: &RateFile) -> Result<(), RecordError> {
     let timeline =
         rerun::TimelineName::try_new(TIMELINE).map_err(|e| super::chart::err("rate chart", e))?;
-    for row in &result.rows {
+    for row in &result.rungs {
         rec.set_time_sequence(timeline, i64::from(row.rating));
         for chart in CHARTS {
             let figures: Vec<Option<f64>> = chart.series.iter().map(|(_, f)| f(row)).collect();

@@ -16,10 +16,12 @@ use crate::plan::{ChassisPathConfig, PassConfig};
 pub mod faults;
 pub mod record;
 pub mod validate;
+pub mod variation;
 
 pub use faults::Faults;
 pub use record::RecordRates;
 pub use validate::{ValidParts, ValidScenario};
+pub use variation::{Draw, Source, Variation};
 
 /// A number that is finite and > 0: made only by reading a scenario or by [`Positive::new`],
 /// so a layer that takes one never checks it again.
@@ -217,6 +219,10 @@ pub struct SprayConfig {
     pub top_spray_s: NonNegative,
     /// Joint-space blends into and out of an aimed pose.
     pub blend_s: Positive,
+    /// Speed of the agent leaving the nozzle (m/s): a wind bends the jet by the ratio of the
+    /// two. Chosen: 15 m/s, a powder jet that carries the 4–6 m an extinguisher of this
+    /// size throws.
+    pub jet_speed_mps: Positive,
 }
 
 impl Default for SprayConfig {
@@ -227,6 +233,7 @@ impl Default for SprayConfig {
             aim_distance_m: Positive(0.8),
             top_spray_s: NonNegative(1.0),
             blend_s: Positive(0.8),
+            jet_speed_mps: Positive(15.0),
         }
     }
 }
@@ -336,6 +343,10 @@ pub struct Scenario {
     /// Logging rates of `--rrd` / `--connect` recordings.
     #[serde(default)]
     pub record: RecordRates,
+    /// What differs between two test fires of this scenario, drawn from `seed`
+    /// ([`variation`]): a plain run varies what `vary` lists, trials and `rate` vary all.
+    #[serde(default)]
+    pub variation: Variation,
 }
 
 /// Where a problem sits in a scenario file.

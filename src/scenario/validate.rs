@@ -37,6 +37,7 @@ pub const KNOT_S: (f64, f64) = (1e-3, 10.0);
 #[derive(Debug, Clone)]
 pub struct ValidScenario {
     scenario: Scenario,
+    draw: super::Draw,
     fire_model: FireModel,
     agent_effect: AgentEffect,
     run_config: LoopConfig,
@@ -46,6 +47,10 @@ pub struct ValidScenario {
 /// The parts of a [`ValidScenario`], for the mission that runs it.
 pub struct ValidParts {
     pub scenario: Scenario,
+    /// What this run drew of the scenario's `[variation]` (already applied to the plant's
+    /// friction, the valve's delay, the sensors, the fire and agent calibrations; the
+    /// placement, the pre-burn and the wind are the mission's to apply).
+    pub draw: super::Draw,
     /// The fire class's burning calibration with `[fire.model]` applied.
     pub fire_model: FireModel,
     /// The agent's effect on this fire class with `[agent]` applied.
@@ -61,9 +66,15 @@ impl ValidScenario {
         &self.scenario
     }
 
+    /// What this run drew of the scenario's `[variation]`.
+    pub fn draw(&self) -> &super::Draw {
+        &self.draw
+    }
+
     pub fn into_parts(self) -> ValidParts {
         ValidParts {
             scenario: self.scenario,
+            draw: self.draw,
             fire_model: self.fire_model,
             agent_effect: self.agent_effect,
             run_config: self.run_config,
@@ -145,17 +156,48 @@ impl Scenario {
     /// names the scenario in errors. The first problem is returned, without its place in
     /// the text ([`ScenarioError::located`] adds it).
     pub fn validate(self, file: &Path) -> Result<ValidScenario, ScenarioError> {
-        let scenario = self;
+        let mut scenario = self;
         let class = scenario.fire.class;
         // Each calibration named where its table sits in the scenario.
         let fire_err = |section: &'static str| {
             move |e: crate::fire::FireError| invalid(file, e.in_section(section).to_string())
         };
-        let fire_model =
+        let mut fire_model =
             FireModel::resolve(class, &scenario.fire.model).map_err(fire_err("fire.model"))?;
-        let agent_effect =
+        let mut agent_effect =
             AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
                 .map_err(fire_err("agent"))?;
+        // This run's draw of `[variation]`, applied before the values it changes are checked
+        // (each drawn value lies in its range by construction).
+        let variation = &scenario.variation;
+        variation.check().map_err(|m| invalid(file, m))?;
+        let draw = variation.draw(&variation.vary, scenario.seed);
+        if let Some(mu) = draw.ground_friction {
+            scenario.plant.ground_friction = mu;
+        }
+        if let Some(extra) = draw.valve_delay_s {
+            let delay = scenario.extinguisher.valve_delay_s.get() + extra;
+            scenario.extinguisher.valve_delay_s =
+                super::NonNegative::new(delay).expect("a sum of delays ≥ 0");
+        }
+        if let Some(factor) = draw.burning_rate {
+            agent_effect.consumption_per_s *= factor;
+        }
+        if let Some(factor) = draw.spread_delay {
+            fire_model.reignite_delay_s *= factor;
+        }
+        if draw.sensors {
+            // Variances add to whatever sensor fault the scenario already has.
+            let add = |a: f64, b: f64| a.hypot(b);
+            let v = variation.sensor_noise();
+            let n = &mut scenario.faults.sensor_noise;
+            n.q_rad = add(n.q_rad, v.q_rad);
+            n.qd_radps = add(n.qd_radps, v.qd_radps);
+            n.chassis_xy_m = add(n.chassis_xy_m, v.chassis_xy_m);
+            n.chassis_phi_rad = add(n.chassis_phi_rad, v.chassis_phi_rad);
+            n.chassis_v_mps = add(n.chassis_v_mps, v.chassis_v_mps);
+            n.chassis_w_radps = add(n.chassis_w_radps, v.chassis_w_radps);
+        }
         scenario.camera.validate().map_err(fire_err("camera"))?;
         // Checked whichever plant runs, so that a bad `[plant]` table is refused every time.
         scenario.plant.validate().map_err(|e| match e {
@@ -250,6 +292,13 @@ impl Scenario {
         if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
             return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));
         }
+        in_range(
+            file,
+            "spray.jet_speed_mps",
+            sp.jet_speed_mps.get(),
+            (1.0, 200.0),
+            "m/s",
+        )?;
         let det = &scenario.stage2.detection;
         if !(1..=20).contains(&det.frames) {
             return Err(invalid(file, "stage2.detect.frames: must be in 1..=20"));
@@ -331,6 +380,7 @@ impl Scenario {
         }
         Ok(ValidScenario {
             scenario,
+            draw,
             fire_model,
             agent_effect,
             run_config,
