@@ -1,5 +1,5 @@
 //! Physics missions on 1 and on 2 threads: the speed-up a `--jobs 2` sweep on the Rapier
-//! plant can get on this machine (issue #20: ≥ 1.7× on 2 cores), measured through the
+//! plant can get on this machine (the goal: ≥ 1.7× on 2 cores), measured through the
 //! library until `firetwin sweep --plant physics` lands:
 //!     cargo bench --bench physics_jobs
 //!

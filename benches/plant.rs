@@ -1,5 +1,5 @@
 //! Cost of one physics-plant step (1 kHz control period, one physics step) against bare
-//! Rapier on the comparable model of issue #20, at 4, 2 and 1 solver iterations (Rapier's
+//! Rapier on the comparable model (`benches/comparable/`), at 4, 2 and 1 solver iterations (Rapier's
 //! substeps), in one run:
 //!     cargo bench --bench plant
 //!

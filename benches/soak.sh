@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Long sweeps hold steady (issue #21): 2,000 model-only variants and 200 on the Rapier plant,
+# Long sweeps hold steady: 2,000 model-only variants and 200 on the Rapier plant,
 # resident memory logged per variant, growth from the 10th variant to the last at most 10 %,
 # nothing left in the temp folder. Run from the repository:
 #     benches/soak.sh [MODEL_VARIANTS [PHYSICS_VARIANTS]]      # default 2000 200

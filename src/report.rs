@@ -441,7 +441,7 @@ impl Report {
                 .collect();
             let _ = writeln!(out, "plan: {title}: {}", placed.join(", "));
         }
-        // What each comparison with the paper is (see README, Status): the timing follows
+        // What each comparison with the paper is (see docs/model.md): the timing follows
         // from the standoff chosen from the paper's timing; the tracking is predicted on the
         // Rapier plant, and no check of the controllers on the model-only one (they track their
         // own equations there); Stage II and the verdict rest on the fire model's calibrations.

@@ -1,4 +1,4 @@
-//! The command line outside the happy path (issue 21): `--connect` with no viewer, a closed
+//! The command line outside the happy path: `--connect` with no viewer, a closed
 //! stdout, SIGINT and SIGTERM in the middle of `run` and `sweep`.
 
 mod common;

@@ -1,4 +1,4 @@
-//! The fault matrix of issue #9: each fault injected from the scenario into the class 20A run,
+//! The fault matrix: each fault injected from the scenario into the class 20A run,
 //! on the Rapier plant (the default) except the disturbance at its bounds, which only the
 //! model-only plant has.
 //! Every run completes with a verdict and a reason, the report and the recording hold no NaN

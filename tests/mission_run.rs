@@ -221,7 +221,7 @@ fn the_summary_puts_the_papers_figures_beside_ours() {
 
 /// The summary says what each comparison with the paper is: the timing by construction, the
 /// tracking predicted on the Rapier plant and no check of the controllers on the model-only
-/// one (README, Status).
+/// one (docs/model.md, "What each figure is").
 #[test]
 fn the_summary_says_what_each_paper_figure_is() {
     let label = |plant: &str, row: &str| -> String {

@@ -1,4 +1,4 @@
-//! The fast plan of Stage I (`[stage1] plan = "fast"`, issue #18): passes placed along the lap
+//! The fast plan of Stage I (`[stage1] plan = "fast"`, docs/horseshoe.md): passes placed along the lap
 //! by the chain optimisation, one blend from each pass straight to the next, the top spray
 //! begun during the last edge. The paper's plan stays the default.
 

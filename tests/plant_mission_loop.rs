@@ -19,7 +19,8 @@
 //! almost all the time, and its swings come where a turn starts or ends, so its reaction takes
 //! less of the tracks' friction.
 //!
-//! Met on this plant (asserted, the first test): issue #13's figures but settle — max e1 ≤
+//! Met on this plant (asserted, the first test): the physics-twin specification but settle
+//! (docs/model.md) — max e1 ≤
 //! 18.7 mm, max e2 ≤ 5 mm, max e3 ≤ 1° (against the heading plus the modelled sideslip), the
 //! nozzle's mean within the paper's 2.6 / 1.8 / 1.2 mm and its max within 15 mm.
 //!
@@ -220,10 +221,10 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
         "Stage I took {} s",
         m.timing_s.stage1_s
     );
-    // Met: issue #13's figures but settle.
+    // Met: the physics-twin specification but settle.
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     assert!(c.max_e2_mm <= 5.0, "{c:?}");
-    assert_nozzle_meets_issue_13(&m);
+    assert_nozzle_meets_the_specification(&m);
     // Not met: settle (module docs). The model-only lap starts at its reference at rest and
     // stays in the band.
     assert_eq!(mm.chassis_tracking.settle_s, Some(0.0));
@@ -248,9 +249,9 @@ fn mission_20a_with_stage1(keys: &str) -> Mission {
 
 /// What the shipped plan buys on the Rapier plant, against the paper's four passes: their
 /// least-reaction blends take less of the tracks' friction budget in the corners than the
-/// quintic ones (max e2 29.0 → 22.7 mm measured, docs/lateral-error.md, session 9), and
+/// quintic ones (max e2 29.0 → 22.7 mm measured on 2026-12-24, docs/lateral-error.md), and
 /// dropping the ends' passes, whose returns and approaches reverse the turret in the ends'
-/// corners, takes it under issue #13's 5 mm (4.41 mm, session 10).
+/// corners, takes it under the specification's 5 mm (4.41 mm measured that day).
 #[test]
 fn the_long_sides_least_reaction_plan_holds_e2_where_four_passes_do_not() {
     let lap_metrics = |mission: &Mission| physics_lap(mission).metrics(&mission.model);
@@ -290,12 +291,12 @@ fn the_long_sides_least_reaction_plan_holds_e2_where_four_passes_do_not() {
     );
     let p = &PAPER_20A;
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    assert_nozzle_meets_issue_13(&shaped);
+    assert_nozzle_meets_the_specification(&shaped);
 }
 
-/// Issue #13's nozzle figures over a Rapier lap whose two long passes run (2 × 1.714 s at
+/// The specification's nozzle figures over a Rapier lap whose two long passes run (2 × 1.714 s at
 /// 1 kHz): the mean |error| within the paper's 2.6 / 1.8 / 1.2 mm, the max within 15 mm.
-fn assert_nozzle_meets_issue_13(m: &ControlMetrics) {
+fn assert_nozzle_meets_the_specification(m: &ControlMetrics) {
     let (a, p) = (&m.arm_tracking, &PAPER_20A);
     assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
     assert!(

@@ -1,4 +1,4 @@
-<!-- The comparable model of issue #20 for MuJoCo: the same bodies, masses, joints and
+<!-- The comparable model (the yardstick of the plant's speed goal) for MuJoCo: the same bodies, masses, joints and
      shapes as benches/comparable/rapier_model.rs (firetwin's URDF dimensions). A box chassis
      with two box tracks on the ground, a 5-joint arm held by position servos. No conveyor:
      MuJoCo steps it bare. -->

@@ -1,4 +1,4 @@
-//! The comparable model of issue #20, in bare Rapier: a box chassis with two box tracks on
+//! The comparable model (the yardstick of the plant's speed goal), in bare Rapier: a box chassis with two box tracks on
 //! the ground (conveyor hooks on the tracks), and a 5-joint motorised arm as a multibody
 //! rooted on the chassis. Sleeping is disabled. Its dimensions and masses are firetwin's
 //! URDF (chassis 300 kg, tracks 45 kg each, links 45 / 28 / 22 / 4 / 3 kg, joint origins as

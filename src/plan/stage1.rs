@@ -109,7 +109,7 @@ pub enum PassSides {
     /// Passes on the long sides 1 and 3 only; the arm rests in its carry pose over the edges
     /// of the crib's ends (K2 → K3, K4 → K5), which on a small crib are almost all corner.
     /// Their approaches and returns are what reverses the turret while the chassis turns
-    /// hardest (docs/lateral-error.md, session 10). The lap, its speed, K1…K5 and the long
+    /// hardest (docs/lateral-error.md, "No passes on the crib's ends"). The lap, its speed, K1…K5 and the long
     /// sides' blends are the four-pass plan's; the ends are then sprayed only from the carry
     /// pose and the long passes' ends.
     LongSides,
@@ -155,7 +155,7 @@ impl Default for LayoutConfig {
             turret_blends: TurretBlends::default(),
             passes: PassSides::default(),
             // The horseshoe's sweeps: chosen inputs, picked on the 20A Rapier run from a grid
-            // (README, "The fast plan and the horseshoe"); not derived.
+            // (docs/horseshoe.md); not derived.
             end_spray_s: 0.5,
             end_spray_blend_s: 0.3,
             end_spray_beyond_m: 0.2,
