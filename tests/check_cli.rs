@@ -2,7 +2,8 @@
 //! read (here on the model-only plant: tests/scenario_regression.rs checks both plants through
 //! the same code); a 2 % slower chassis in one scenario of a copy fails that scenario's timing
 //! figures; `--bless` accepts the new values and keeps the tolerance rules; bad expect
-//! files are named with their line; a scenario without an expect file is not checked.
+//! files are named with their line; a scenario without an expect file is not checked; the
+//! committed docs/status.md is what `check --markdown` writes.
 
 mod common;
 
@@ -289,4 +290,52 @@ fn plant_restricts_the_check_to_that_plants_expectations() {
         "{stdout}"
     );
     assert!(stdout.contains("1 run(s)"), "{stdout}");
+}
+
+/// The committed `docs/status.md` is what `firetwin check --markdown` writes today: every
+/// shipped scenario on both plants. A figure changed by hand, or a change of the twin without
+/// the page regenerated, fails here (regenerate with the command the page names).
+#[test]
+fn the_committed_status_page_is_what_check_markdown_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("status.md");
+    let (code, stdout, stderr) =
+        run(&["check", "--jobs", "2", "--markdown", page.to_str().unwrap()]);
+    assert!(matches!(code, Some(0 | 1)), "{stdout}{stderr}");
+    let written = std::fs::read_to_string(&page).unwrap();
+    assert!(
+        written.contains(firetwin::check::markdown::REGENERATE),
+        "{written}"
+    );
+    let committed = std::fs::read_to_string(repo_path("docs/status.md")).unwrap();
+    if written != committed {
+        let differ: Vec<String> = committed
+            .lines()
+            .zip(written.lines())
+            .filter(|(a, b)| a != b)
+            .take(5)
+            .map(|(a, b)| format!("committed: {a}\nbinary:    {b}"))
+            .collect();
+        panic!(
+            "docs/status.md differs from what the binary writes ({} lines committed, {} \
+             written); regenerate it with `{}`:\n{}",
+            committed.lines().count(),
+            written.lines().count(),
+            firetwin::check::markdown::REGENERATE,
+            differ.join("\n")
+        );
+    }
+}
+
+#[test]
+fn markdown_into_a_missing_folder_is_refused_before_anything_runs() {
+    let (code, stdout, stderr) = run(&[
+        "check",
+        "scenarios/class_13a.toml",
+        "--markdown",
+        "/nonexistent-folder/status.md",
+    ]);
+    assert_eq!(code, Some(2), "{stdout}{stderr}");
+    assert!(stderr.contains("--markdown"), "{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
 }

@@ -9,6 +9,7 @@
 pub mod bless;
 pub mod expect;
 pub mod junit;
+pub mod markdown;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -191,6 +192,8 @@ pub struct Case {
     pub expect_file: PathBuf,
     pub plant: PlantKind,
     pub ran: Ran,
+    /// The run's human summary, as `firetwin run` prints it (none when refused).
+    pub summary: Option<String>,
     pub rows: Vec<Row>,
     pub wall_s: f64,
 }
@@ -244,14 +247,19 @@ pub fn fmt_sig(v: f64, sig: i32) -> String {
 
 /// Runs `scenario` on `plant`: the report as JSON, or the refusal's message.
 pub fn run_scenario(scenario: &Path, plant: PlantKind) -> Ran {
+    run_scenario_with_summary(scenario, plant).0
+}
+
+/// [`run_scenario`], and the report's human summary when it ran.
+pub fn run_scenario_with_summary(scenario: &Path, plant: PlantKind) -> (Ran, Option<String>) {
     let started = Instant::now();
     let mission = match Mission::prepare(scenario) {
         Ok(m) => m,
-        Err(e) => return Ran::Refused(e.to_string()),
+        Err(e) => return (Ran::Refused(e.to_string()), None),
     };
     let mut built = match MissionPlant::build(&mission, plant) {
         Ok(p) => p,
-        Err(e) => return Ran::Refused(e.to_string()),
+        Err(e) => return (Ran::Refused(e.to_string()), None),
     };
     let outcome = built.run(&mission, &mut Quiet);
     let report = Report::new(
@@ -261,11 +269,12 @@ pub fn run_scenario(scenario: &Path, plant: PlantKind) -> Ran {
         started.elapsed().as_secs_f64(),
     );
     let json = serde_json::to_value(&report).expect("the report serializes");
-    Ran::Report {
+    let ran = Ran::Report {
         verdict: json["verdict"].as_str().unwrap_or_default().to_string(),
         reason: report.reason.clone(),
         json,
-    }
+    };
+    (ran, Some(report.summary()))
 }
 
 /// Compares one run with its expectations.
@@ -472,13 +481,14 @@ pub fn run(selection: Selection, jobs: usize) -> Result<CheckRun, CheckError> {
         work.par_iter()
             .map(|(file, plant)| {
                 let started = Instant::now();
-                let ran = run_scenario(&file.scenario, plant.plant);
+                let (ran, summary) = run_scenario_with_summary(&file.scenario, plant.plant);
                 let rows = compare(plant, &ran);
                 Case {
                     scenario: file.scenario.clone(),
                     expect_file: file.path.clone(),
                     plant: plant.plant,
                     ran,
+                    summary,
                     rows,
                     wall_s: started.elapsed().as_secs_f64(),
                 }

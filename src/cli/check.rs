@@ -1,4 +1,5 @@
-//! `firetwin check [PATH…] [--junit FILE] [--bless] [--jobs N] [--plant P] [--quiet]`
+//! `firetwin check [PATH…] [--junit FILE] [--markdown FILE] [--bless] [--jobs N] [--plant P]
+//! [--quiet]`
 //!
 //! Exit code 0 when every verdict and figure is inside its band, 1 when any is outside
 //! (REGRESSED or IMPROVED: an improvement is accepted with `--bless`, not silently), 2 on bad
@@ -11,7 +12,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use super::CliError;
-use firetwin::check::{self, bless, junit, FigureCheck, Status};
+use firetwin::check::{self, bless, junit, markdown, FigureCheck, Status};
 
 /// The shipped scenarios.
 pub const DEFAULT_DIR: &str = "scenarios";
@@ -23,6 +24,10 @@ pub struct Args {
     /// Write a JUnit XML file: one testcase per scenario and plant
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
+    /// Write the runs' figures as a Markdown page (docs/status.md): one row per scenario and
+    /// plant, the paper's case beside the paper
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<PathBuf>,
     /// Rewrite the expected regression values from this run (tolerances kept)
     #[arg(long)]
     pub bless: bool,
@@ -39,6 +44,17 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let jobs = super::jobs(args.jobs)?;
+    for (flag, file) in [("--junit", &args.junit), ("--markdown", &args.markdown)] {
+        if let Some(file) = file.as_deref().filter(|f| super::missing_dir(f).is_some()) {
+            return Err(CliError::BadArgument {
+                flag,
+                problem: format!(
+                    "{}: the folder does not exist (the check would run for nothing)",
+                    file.display()
+                ),
+            });
+        }
+    }
     let paths = if args.paths.is_empty() {
         vec![super::defaults::shipped(DEFAULT_DIR)?]
     } else {
@@ -61,6 +77,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     print!("{}", result.summary());
     if let Some(file) = &args.junit {
         bless::write_atomically(file, &junit::to_xml(&result))?;
+    }
+    if let Some(file) = &args.markdown {
+        bless::write_atomically(file, &markdown::to_markdown(&result))?;
     }
     let mut inside = result.all_inside();
     if args.bless {
