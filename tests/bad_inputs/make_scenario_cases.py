@@ -135,6 +135,20 @@ case("zero_effort_scale.toml", append("[faults]\neffort_scale = 0.0\n"), "0 is n
      at="effort_scale = 0.0", field="faults.effort_scale")
 case("negative_fault_noise.toml", append("[faults.sensor_noise]\nq_rad = -0.1\n"),
      "is not a finite deviation ≥ 0", at="q_rad = -0.1", field="faults.sensor_noise.q_rad")
+# [variation]: what differs between test fires.
+case("variation_negative_noise.toml", append("[variation]\npose_sd_m = -0.01\n"),
+     "is not a finite deviation ≥ 0", at="pose_sd_m = -0.01", field="variation.pose_sd_m")
+case("variation_nan_noise.toml", append("[variation]\nyaw_rate_sd_radps = nan\n"),
+     "NaN is not a finite deviation ≥ 0", at="yaw_rate_sd_radps = nan",
+     field="variation.yaw_rate_sd_radps")
+case("variation_friction_range.toml", append("[variation]\nground_friction = [0.5, 2.5]\n"),
+     "is not a friction range within (0, 2]", at="ground_friction = [0.5, 2.5]",
+     field="variation.ground_friction")
+case("variation_zero_friction.toml", append("[variation]\nground_friction = [0.0, 0.8]\n"),
+     "is not a friction range within (0, 2]", at="ground_friction = [0.0, 0.8]",
+     field="variation.ground_friction")
+case("variation_unknown_source.toml", append("[variation]\nvary = [\"rain\"]\n"),
+     "unknown variant `rain`", at="\"rain\"", field="variation.vary")
 case("many_detection_frames.toml", append("[stage2.detect]\nframes = 50\n"), "must be in 1..=20",
      at="frames = 50", field="stage2.detect.frames")
 # The gains left at their defaults: the bound the text sets is where the fault is.
