@@ -237,7 +237,10 @@ pub struct Hold {
 pub struct Sim {
     pub steps: u64,
     pub sim_s: f64,
-    /// The Stage I figures above cover the control steps in [0, stage1_end_s].
+    /// The chassis' max figures cover the control steps in [stage1_start_s, stage1_end_s]:
+    /// from K1 (the start from Home is settle's) to the end of Stage I; the nozzle's, the
+    /// passes in it.
+    pub stage1_start_s: f64,
     pub stage1_end_s: f64,
     pub control_period_s: f64,
 }
@@ -365,6 +368,7 @@ impl Report {
             sim: Sim {
                 steps: o.steps,
                 sim_s: o.sim_s,
+                stage1_start_s: o.t_k1,
                 stage1_end_s: o.stage1_end_s(),
                 control_period_s: s.time.control_period_s,
             },

@@ -36,9 +36,14 @@ pub fn wilson_interval(passes: usize, n: usize) -> Option<[f64; 2]> {
     Some([(centre - half).max(0.0), (centre + half).min(1.0)])
 }
 
-/// The seed of trial `trial` (0-based) of a scenario whose seed is `seed`: SplitMix64 of the
-/// pair, kept to 31 bits so that it reads (and is written into a scenario) as a plain integer.
+/// The seed of trial `trial` (0-based) of a scenario whose seed is `seed`: the first trial is
+/// the scenario's own seed (so that one trial with nothing varied is the plain run), the
+/// others SplitMix64 of the pair, kept to 31 bits so that they read (and are written into a
+/// scenario) as plain integers.
 pub fn trial_seed(seed: u64, trial: usize) -> u64 {
+    if trial == 0 {
+        return seed;
+    }
     let mut z = seed
         .wrapping_mul(0x9e37_79b9_7f4a_7c15)
         .wrapping_add(trial as u64 + 1);
@@ -371,6 +376,11 @@ mod tests {
         assert_eq!(seeds[3], trial_seed(20, 3));
         assert_ne!(trial_seed(3, 0), trial_seed(20, 0));
         assert!(seeds.iter().all(|&s| s < 1 << 31));
+        assert_eq!(
+            trial_seed(20, 0),
+            20,
+            "the first trial is the scenario's own seed"
+        );
     }
 
     #[test]

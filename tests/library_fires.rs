@@ -16,6 +16,7 @@ use common::{repo_path, s};
 use firetwin::fire::{valid_ratings, FireClass};
 use firetwin::mission::physics::{MissionPlant, PlantKind};
 use firetwin::mission::{Mission, Quiet};
+use firetwin::rate::{ladder, Rate, RungVerdict};
 use firetwin::report::{Report, Verdict};
 
 /// An extinguisher: charge (kg) and discharge time (s).
@@ -116,5 +117,64 @@ fn trays_and_the_largest_fires_are_attempted_on_the_physics_plant() {
             (FireClass::A, 144),
         ],
         PlantKind::Physics,
+    );
+}
+
+/// Every rung of the standard's ladder with the shipped scenario, one mission each with
+/// nothing varied (`rate --trials 1 --vary scenario`): the verdict of each, pinned, so that a
+/// rung that flips (as 21A did when the shipped plan was chosen on 20A) fails here. Regression
+/// values, measured, not validation: they move with the calibrations, and a deliberate change
+/// re-pins them with the reason. The trials' pass rates are in docs/ratings.md.
+fn ladder_verdicts(plant: PlantKind) -> Vec<(String, RungVerdict)> {
+    let rungs = ladder(&[FireClass::A, FireClass::B], None).unwrap();
+    let rate = Rate::new(
+        &repo_path("scenarios/class_20a.toml"),
+        rungs,
+        plant,
+        1,
+        false,
+    )
+    .unwrap();
+    let result = rate.run(2, &indicatif::ProgressBar::hidden()).unwrap();
+    result
+        .rungs
+        .iter()
+        .map(|r| (r.fire.clone(), r.rule))
+        .collect()
+}
+
+fn assert_ladder(plant: PlantKind, passes: &[&str]) {
+    let got = ladder_verdicts(plant);
+    let passed: Vec<&str> = got
+        .iter()
+        .filter(|(_, v)| *v == RungVerdict::Pass)
+        .map(|(f, _)| f.as_str())
+        .collect();
+    assert!(
+        got.iter().all(|(_, v)| *v != RungVerdict::Refused),
+        "{plant:?}: a rung refused: {got:?}"
+    );
+    assert_eq!(passed, passes, "{plant:?}: the rungs that pass");
+}
+
+#[test]
+fn the_standard_s_ladder_gives_pinned_verdicts_on_the_model_plant() {
+    // Measured 2026-12-25: rating 21A 70B.
+    assert_ladder(
+        PlantKind::Model,
+        &[
+            "5A", "8A", "13A", "21A", "8B", "13B", "21B", "34B", "55B", "70B",
+        ],
+    );
+}
+
+#[test]
+fn the_standard_s_ladder_gives_pinned_verdicts_on_the_physics_plant() {
+    // Measured 2026-12-25: rating 27A 70B (27A passes in 15.638 s, over the 15 s discharge).
+    assert_ladder(
+        PlantKind::Physics,
+        &[
+            "5A", "8A", "13A", "21A", "27A", "8B", "13B", "21B", "34B", "55B", "70B",
+        ],
     );
 }

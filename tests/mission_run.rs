@@ -288,8 +288,15 @@ fn the_control_log_holds_every_control_period_and_gives_back_the_reports_figures
     let num = |row: &[&str], name: &str| row[col(name)].parse::<f64>().unwrap();
     let stage1: Vec<&Vec<&str>> = rows.iter().filter(|r| r[col("stage1")] == "1").collect();
     assert!(stage1.len() > 1000 && stage1.len() < rows.len());
-    // The report's figures, recomputed from the log by their definitions.
-    let max_abs = |name: &str| stage1.iter().fold(0.0f64, |m, r| m.max(num(r, name).abs()));
+    // The report's figures, recomputed from the log by their definitions: the chassis' from
+    // K1 on.
+    let k1 = report["sim"]["stage1_start_s"].as_f64().unwrap();
+    let max_abs = |name: &str| {
+        stage1
+            .iter()
+            .filter(|r| num(r, "t_s") >= k1)
+            .fold(0.0f64, |m, r| m.max(num(r, name).abs()))
+    };
     let chassis = &report["chassis_tracking"];
     assert_eq!(
         1e3 * max_abs("e2_m"),
@@ -311,7 +318,8 @@ fn the_control_log_holds_every_control_period_and_gives_back_the_reports_figures
     let reported = report["arm_tracking"]["mean_abs_mm"]["x"].as_f64().unwrap();
     assert!((1e3 * mean_x - reported).abs() < 1e-9 * reported.max(1e-3));
     // One pass per side that has one, each an unbroken run of control periods over more than
-    // a second (the 20A passes last 1.714 s), on two sides at least.
+    // half a second (the 20A passes last 1.714 s on the long sides, 0.643 s on the ends), on
+    // two sides at least.
     let mut sides = Vec::new();
     for side in ["1", "2", "3", "4"] {
         let t: Vec<f64> = passes
@@ -320,7 +328,7 @@ fn the_control_log_holds_every_control_period_and_gives_back_the_reports_figures
             .map(|r| num(r, "t_s"))
             .collect();
         if let (Some(first), Some(last)) = (t.first(), t.last()) {
-            assert!(last - first > 1.0, "side {side}: {first} … {last}");
+            assert!(last - first > 0.5, "side {side}: {first} … {last}");
             assert!(
                 ((last - first) / 0.001 + 1.0 - t.len() as f64).abs() < 0.5,
                 "side {side}"

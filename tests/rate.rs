@@ -260,11 +260,14 @@ fn rrd_charts_each_rungs_figures_against_its_rating_per_class() {
         dir.path().join("ladder.json"),
         dir.path().join("ladder.rrd"),
     );
-    ok(&rate(&[
+    // Five trials a rung: the pass probability is charted with its interval.
+    ok(&rate_trials(&[
         "--class",
         "both",
         "--ratings",
-        "8,13,55",
+        "8,13",
+        "--trials",
+        "5",
         "--out",
         s(&rows),
         "--rrd",

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Checks a rating ladder's charts (`firetwin rate … --rrd FILE`) against the ladder's JSON
-rows: `rerun rrd verify`, then, read back with rerun-sdk, every rung's figures plotted on the
-`rating` timeline at the rung's rating, in its class' series, with the row's values; each
-chart's series named with their class and coloured apart (within a chart and between the
-classes).
+rungs: `rerun rrd verify`, then, read back with rerun-sdk, every rung's figures over its
+trials plotted on the `rating` timeline at the rung's rating, in its class' series, with the
+rung's values (the pass probability and its interval, the medians); each chart's series named
+with their class and coloured apart (within a chart and between the classes).
 
     python3 tests/reference/check_rate_recording.py LADDER.rrd LADDER.json
 """
@@ -16,11 +16,21 @@ from rerun.experimental import RrdReader
 
 # Chart entity -> the row's figures in the order of its series (None: a gap).
 VERDICT = {"pass": 1.0, "fail": 0.0, "refused": -1.0}
+def spread(r, key, which):
+    return r[key][which] if key in r else None
+
+
+def interval(r, i):
+    return r["interval_95"][i] if "interval_95" in r else None
+
+
 CHARTS = {
-    "time_s": lambda r: [r["total_s"], r["stage1_s"], r["discharge_s"]],
-    "agent_kg": lambda r: [r["agent_used_kg"]],
-    "burning_cells": lambda r: [r["burning_cells"]],
-    "verdict": lambda r: [VERDICT[r["verdict"]]],
+    "time_s": lambda r: [spread(r, "total_s", "median"), spread(r, "total_s", "max"),
+                         r["discharge_s"]],
+    "agent_kg": lambda r: [spread(r, "agent_used_kg", "median")],
+    "burning_cells": lambda r: [spread(r, "burning_cells", "median")],
+    "pass_probability": lambda r: [r["pass_probability"], interval(r, 0), interval(r, 1)],
+    "verdict": lambda r: [VERDICT[r["rule"]]],
 }
 
 
@@ -43,7 +53,7 @@ def main():
                             batch.column("SeriesLines:colors").to_pylist()):
                 if n is not None:
                     styles[chunk.entity_path] = (n, c)
-    for row in ladder["rows"]:
+    for row in ladder["rungs"]:
         for chart, figures in CHARTS.items():
             entity = f"/rate/{chart}/{row['class']}"
             key = (entity, row["rating"])
@@ -67,7 +77,7 @@ def main():
             assert len(set(names)) == len(names) and len(set(cols)) == len(cols), (entity, names, cols)
             colours.extend(cols)
         assert len(set(colours)) == len(colours), f"{chart}: classes share a colour: {colours}"
-    print(f"{rrd}: verified; {len(ladder['rows'])} rungs charted over rating")
+    print(f"{rrd}: verified; {len(ladder['rungs'])} rungs charted over rating")
 
 
 if __name__ == "__main__":

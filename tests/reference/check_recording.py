@@ -182,8 +182,9 @@ def main():
     entities = {c.entity_path for c in chunks}
     missing = [e for e in REQUIRED if e not in entities]
     assert not missing, f"missing entities: {missing}"
-    end = report["sim"]["stage1_end_s"]
-    e1 = [abs(v) for t, v in series(chunks, "/plots/chassis_error", 0) if t <= end + 1e-9]
+    start, end = report["sim"]["stage1_start_s"], report["sim"]["stage1_end_s"]
+    e1 = [abs(v) for t, v in series(chunks, "/plots/chassis_error", 0)
+          if start - 1e-9 <= t <= end + 1e-9]
     assert e1, "no e1 samples in Stage I"
     expected = report["chassis_tracking"]["max_e1_mm"]
     assert abs(max(e1) - expected) <= 1e-9 * max(1.0, expected), (max(e1), expected)
