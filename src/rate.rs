@@ -149,6 +149,8 @@ pub struct RungRow {
     pub agent_used_kg: Option<f64>,
     /// Cells of the fire still burning at the end (the fire's truth, not the camera's).
     pub burning_cells: Option<usize>,
+    /// The paper's claim beside the verdict: within the discharge and every rated limit.
+    pub within_spec: Option<bool>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -175,6 +177,7 @@ impl RungRow {
             discharge_s: None,
             agent_used_kg: None,
             burning_cells: None,
+            within_spec: None,
         }
     }
 
@@ -196,6 +199,7 @@ impl RungRow {
             discharge_s: finite(report.timing_s.discharge),
             agent_used_kg: finite(report.agent.used_kg),
             burning_cells: Some(report.flames.burning_cells),
+            within_spec: Some(report.within_spec),
         }
     }
 }
@@ -242,6 +246,9 @@ pub struct RungSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub burning_cells: Option<Spread>,
     pub discharge_s: Option<f64>,
+    /// Trials within the discharge and every rated limit (the paper's claim; a rung is
+    /// counted by the verdict, not by this).
+    pub within_spec: usize,
     /// The first trial's reason when the rung stands, else the first not passed.
     pub reason: String,
 }
@@ -280,6 +287,7 @@ impl RungSummary {
             agent_used_kg: spread(|r| r.agent_used_kg),
             burning_cells: spread(|r| r.burning_cells.map(|c| c as f64)),
             discharge_s: first.discharge_s,
+            within_spec: rows.iter().filter(|r| r.within_spec == Some(true)).count(),
             reason,
         }
     }
@@ -501,6 +509,7 @@ impl RateFile {
             "discharge_s",
             "agent_used_kg",
             "burning_cells",
+            "within_spec",
         ]
         .map(String::from);
         let n = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
@@ -520,6 +529,7 @@ impl RateFile {
                 n(r.discharge_s),
                 n(r.agent_used_kg),
                 r.burning_cells.map(|c| c.to_string()).unwrap_or_default(),
+                r.within_spec.map(|w| w.to_string()).unwrap_or_default(),
             ]));
         }
         out
@@ -547,8 +557,8 @@ impl RateFile {
         );
         let _ = writeln!(
             out,
-            "{:<5} {:<7} {:>6} {:<13} {:>8} {:>8} {:>7}  reason",
-            "fire", "rule", "passes", "p (95 %)", "total_s", "agent_kg", "burning"
+            "{:<5} {:<7} {:>6} {:<13} {:>8} {:>8} {:>7} {:>6}  reason",
+            "fire", "rule", "passes", "p (95 %)", "total_s", "agent_kg", "burning", "spec"
         );
         let median = |v: &Option<Spread>, digits: usize| match v {
             Some(s) => format!("{:.digits$}", s.median),
@@ -561,7 +571,7 @@ impl RateFile {
             };
             let _ = writeln!(
                 out,
-                "{:<5} {:<7} {:>6} {:<13} {:>8} {:>8} {:>7}  {}",
+                "{:<5} {:<7} {:>6} {:<13} {:>8} {:>8} {:>7} {:>6}  {}",
                 r.fire,
                 r.rule.name(),
                 format!("{}/{}", r.passes, r.trials),
@@ -569,6 +579,7 @@ impl RateFile {
                 median(&r.total_s, 3),
                 median(&r.agent_used_kg, 2),
                 median(&r.burning_cells, 0),
+                format!("{}/{}", r.within_spec, r.trials),
                 r.reason
             );
         }
@@ -579,6 +590,10 @@ impl RateFile {
             "every trial put out: fewer than three trials, not the standard's two-of-three rule"
         };
         let _ = writeln!(out, "  by {rule}");
+        let _ = writeln!(
+            out,
+            "  spec: trials within the discharge and every rated limit (the paper's claim; not what a rung is counted by)"
+        );
         let _ = writeln!(
             out,
             "point estimate: {} (the largest fire passed in at least 90 % of its trials)",

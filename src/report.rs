@@ -11,8 +11,17 @@ pub struct Report {
     pub scenario: String,
     pub fire: String,
     pub plant: String,
+    /// The standard's answer: the fire out and no re-ignition within the hold.
     pub verdict: Verdict,
     pub reason: String,
+    /// When the fire went out for good (s from K1; absent while it burns at the end or when
+    /// it re-ignited in the hold).
+    pub fire_out_s: Option<f64>,
+    /// The paper's claim: the mission done within the discharge time and every rated limit
+    /// (each of `limits` ok), whatever the verdict.
+    pub within_spec: bool,
+    /// Each rated limit the run was held to, with its measured peak.
+    pub limits: Vec<Limit>,
     pub plan: PlanSpeeds,
     pub timing_s: Timing,
     pub chassis_tracking: ChassisTracking,
@@ -28,6 +37,85 @@ pub struct Report {
     pub sim: Sim,
     pub paper: Paper,
     pub perf: Perf,
+}
+
+/// One rated limit: the measured peak, the limit, and whether the peak is within it allowing
+/// `tolerance` (a share of the limit) for the plant's numerical overshoot.
+#[derive(Debug, Clone, Serialize)]
+pub struct Limit {
+    pub name: String,
+    pub peak: f64,
+    pub limit: f64,
+    pub unit: &'static str,
+    pub tolerance: f64,
+    pub ok: bool,
+}
+
+/// The overshoot allowed on a measured speed or rate: the peaks are central differences of
+/// measured positions over [`PEAK_WINDOW_S`], and a controller correcting an error runs a
+/// little above its reference.
+pub const SPEED_TOLERANCE: f64 = 0.01;
+
+impl Limit {
+    fn new(name: impl Into<String>, peak: f64, limit: f64, unit: &'static str, tol: f64) -> Self {
+        Self {
+            name: name.into(),
+            peak,
+            limit,
+            unit,
+            tolerance: tol,
+            ok: peak.is_finite() && peak <= limit * (1.0 + tol),
+        }
+    }
+
+    /// Every rated limit of a run: the chassis' and the nozzle's speeds, each joint's rate and
+    /// torque, and the mission's total (Stage I + Stage II) against the discharge time, which
+    /// is allowed one control period (the end is known to a step).
+    fn all(report_total_s: f64, discharge_s: f64, dt: f64, p: &Peaks, t: &Torque) -> Vec<Self> {
+        let mut out = vec![
+            Self::new(
+                "total (Stage I + Stage II) against the discharge",
+                report_total_s,
+                discharge_s,
+                "s",
+                dt / discharge_s,
+            ),
+            Self::new(
+                "chassis ground speed",
+                p.chassis_speed_mps,
+                p.chassis_speed_limit_mps,
+                "m/s",
+                SPEED_TOLERANCE,
+            ),
+            Self::new(
+                "nozzle speed in the passes",
+                p.nozzle_pass_speed_mps,
+                p.nozzle_speed_limit_mps,
+                "m/s",
+                SPEED_TOLERANCE,
+            ),
+        ];
+        for j in 0..4 {
+            out.push(Self::new(
+                format!("θ{} rate", j + 1),
+                p.joint_rate_rps[j],
+                p.joint_rate_limit_rps[j],
+                "rad/s",
+                SPEED_TOLERANCE,
+            ));
+        }
+        for j in 0..4 {
+            // Applied torques: the drives saturate at the rating, so none is allowed over.
+            out.push(Self::new(
+                format!("θ{} torque", j + 1),
+                t.peak_nm[j],
+                t.limit_nm[j],
+                "N·m",
+                0.0,
+            ));
+        }
+        out
+    }
 }
 
 /// The run's seed and what it drew (see [`crate::scenario::variation`]).
@@ -285,12 +373,27 @@ impl Report {
         let c = &metrics.chassis_tracking;
         let ledger = &o.ledger;
         let paper = &metrics.paper;
+        let peaks = Peaks::of(mission, &o.samples);
+        let torque = Torque {
+            peak_nm: metrics.torque.peak_nm,
+            limit_nm: metrics.torque.limit_nm,
+        };
+        let limits = Limit::all(
+            stage1 + stage2,
+            s.extinguisher.discharge_time_s.get(),
+            s.time.control_period_s,
+            &peaks,
+            &torque,
+        );
         Report {
             scenario: mission.scenario_path.display().to_string(),
             fire: mission.fire.label(),
             plant: plant.to_string(),
             verdict,
             reason,
+            fire_out_s: o.fire_out_at_s.map(|t| t - o.t_k1),
+            within_spec: limits.iter().all(|l| l.ok),
+            limits,
             plan: PlanSpeeds {
                 kind: mission.stage1.config().layout.plan,
                 pass_offsets_s: mission.stage1.lap().and_then(|p| p.pass_offsets_s),
@@ -328,11 +431,8 @@ impl Report {
                 mean_abs_mm: a.mean_abs_mm,
                 max_abs_mm: a.max_abs_mm,
             },
-            torque: Torque {
-                peak_nm: metrics.torque.peak_nm,
-                limit_nm: metrics.torque.limit_nm,
-            },
-            peaks: Peaks::of(mission, &o.samples),
+            torque,
+            peaks,
             agent: Agent {
                 kind: s.extinguisher.agent.name().to_string(),
                 charge_kg: charge,
@@ -417,8 +517,11 @@ impl Report {
         );
         let _ = writeln!(
             out,
-            "verdict: {verdict}: {} (rests on the fire and agent calibrations, docs/assumptions.md)",
-            self.reason
+            "verdict: {verdict}: {} (rests on the fire and agent calibrations, docs/assumptions.md){}",
+            self.reason,
+            self.fire_out_s
+                .map(|t| format!("; fire out {t:.3} s after K1"))
+                .unwrap_or_default()
         );
         let plan = &self.plan;
         if plan.time_scale < 1.0 || plan.slowed_by.is_some() {
@@ -538,7 +641,7 @@ impl Report {
         let k = &self.peaks;
         let _ = writeln!(
             out,
-            "peak speeds: chassis {:.3} m/s (≤ {:.3}), nozzle {:.3} m/s in the passes (≤ {:.3}), {:.3} m/s overall; joints {} rad/s",
+            "peak speeds: chassis {:.3} m/s (limit {:.3}), nozzle {:.3} m/s in the passes (limit {:.3}), {:.3} m/s overall; joints {} rad/s",
             k.chassis_speed_mps,
             k.chassis_speed_limit_mps,
             k.nozzle_pass_speed_mps,
@@ -548,6 +651,33 @@ impl Report {
                 .map(|j| format!("{:.2}/{:.2}", k.joint_rate_rps[j], k.joint_rate_limit_rps[j]))
                 .collect::<Vec<_>>()
                 .join(", ")
+        );
+        let over: Vec<String> = self
+            .limits
+            .iter()
+            .filter(|l| !l.ok)
+            .map(|l| {
+                format!(
+                    "{} {:.3} of {:.3} {} OVER (+{:.1} %)",
+                    l.name,
+                    l.peak,
+                    l.limit,
+                    l.unit,
+                    100.0 * (l.peak / l.limit - 1.0)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "within spec: {} (the paper's claim: within the discharge and every rated limit, {} checked; speeds allow {:.0} %){}",
+            if self.within_spec { "yes" } else { "NO" },
+            self.limits.len(),
+            100.0 * SPEED_TOLERANCE,
+            if over.is_empty() {
+                String::new()
+            } else {
+                format!(":\n  {}", over.join("\n  "))
+            }
         );
         let g = &self.agent;
         let _ = writeln!(

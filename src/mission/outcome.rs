@@ -46,6 +46,9 @@ pub struct Outcome {
     pub hold_s: f64,
     pub hold_shortened: bool,
     pub reignited_at_s: Option<f64>,
+    /// When the last burning cell went out with none burning after it (mission time, s):
+    /// absent while the fire burns at the end or when it re-ignited in the hold.
+    pub fire_out_at_s: Option<f64>,
     pub steps: u64,
     pub sim_s: f64,
     pub ledger: crate::fire::AgentLedger,

@@ -47,6 +47,8 @@ pub(super) struct Runner<'a, P: Plant> {
     /// The configuration the controllers were set up with (logged with the samples).
     config: LoopConfig,
     sensors: faults::FaultySensors,
+    /// Since when no cell has burned (mission time), if none burns now.
+    out_since: Option<f64>,
 }
 
 impl<'a, P: Plant> Runner<'a, P> {
@@ -110,6 +112,7 @@ impl<'a, P: Plant> Runner<'a, P> {
                 pose_correlation_s,
                 dt,
             ),
+            out_since: None,
         }
     }
 
@@ -244,6 +247,11 @@ impl<'a, P: Plant> Runner<'a, P> {
             self.field
                 .step(&self.m.fire, elapsed)
                 .expect("fire step with a positive time");
+        }
+        if self.field.burning_count() > 0 {
+            self.out_since = None;
+        } else if self.out_since.is_none() {
+            self.out_since = Some(self.t);
         }
     }
 
@@ -485,8 +493,8 @@ impl<'a, P: Plant> Runner<'a, P> {
         let flames_remaining = self
             .field
             .burning_clusters(&m.fire)
-            .map(|c| c.len())
-            .unwrap_or(0);
+            .expect("the field is the mission's own fire's")
+            .len();
         // The hold: EN 3's 3 minutes for class A unless the scenario shortens it.
         let model_hold = self.field.model().hold_s;
         let hold_s = m.scenario.time.hold_s.unwrap_or(model_hold);
@@ -525,6 +533,7 @@ impl<'a, P: Plant> Runner<'a, P> {
             hold_s,
             hold_shortened: hold_s < model_hold,
             reignited_at_s,
+            fire_out_at_s: self.out_since.filter(|_| reignited_at_s.is_none()),
             steps: self.steps,
             sim_s: t_end,
             ledger: self.field.ledger(),
