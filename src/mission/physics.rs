@@ -30,6 +30,11 @@ pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
     let home = mission.stage1.chassis_reference(0.0);
     let q = mission.stage1.q_carry();
     let config = plant_config(mission);
+    // A slip model identified on another robot, or outside its friction and payload range,
+    // warns once per command (see `sim::slip_record`).
+    if let Some(slip) = mission.scenario.slip_model_path(&mission.scenario_path) {
+        sim::slip_record::warn_if_stale(&slip, &actuated_model(mission), &config, &q);
+    }
     let initial = InitialState {
         chassis_x_m: home.x,
         chassis_y_m: home.y,

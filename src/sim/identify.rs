@@ -15,6 +15,7 @@ use serde::Serialize;
 use super::config::PlantConfig;
 use super::error::SimError;
 use super::plant::{ArmCommand, InitialState, Plant, TrackCommand};
+use super::slip_record::{IdentifiedOn, IdentifiedRange, RangeCheck};
 use crate::control::slip::{basis, SlipModel, BASIS_LEN};
 use crate::robot::{ArmDynamics, RobotModel};
 
@@ -60,39 +61,81 @@ pub struct Identification {
     pub belt_max_mps: f64,
 }
 
-/// Drives one steady circle and measures it.
-fn circle(
+/// What the plant did on a steady circle at constant belt commands, averaged over
+/// [`AVERAGE_S`] after [`SETTLE_S`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Steady {
+    /// Forward speed, sideways speed (+ left) of the chassis reference point and yaw rate.
+    pub v_mps: f64,
+    pub v_lateral_mps: f64,
+    pub w_radps: f64,
+    /// Belt speeds `[left, right]` (m/s).
+    pub belt_mps: [f64; 2],
+    /// Motor forces at the belts `[left, right]` (N): the sprocket thrusts.
+    pub force_n: [f64; 2],
+    /// Normal load on each station at the end, `[left, right]` in layout order (N).
+    pub loads_n: [Vec<f64>; 2],
+}
+
+/// The plant at rest at the origin with the arm at `q_hold`, and the arm's holding torque
+/// (gravity compensation plus a stiff PD on the joints) for the plant's state.
+pub struct Holder {
+    pub plant: Plant,
+    q_hold: Vector4<f64>,
+    dynamics: ArmDynamics,
+}
+
+impl Holder {
+    pub fn new(
+        model: &RobotModel,
+        config: &PlantConfig,
+        q_hold: &Vector4<f64>,
+    ) -> Result<Self, SimError> {
+        let initial = InitialState {
+            q_rad: [q_hold[0], q_hold[1], q_hold[2], q_hold[3]],
+            ..InitialState::default()
+        };
+        let mut dynamics = ArmDynamics::new(model, config.payload_kg);
+        dynamics.gravity = config.gravity_mps2;
+        Ok(Self {
+            plant: Plant::new(model, config, &initial)?,
+            q_hold: *q_hold,
+            dynamics,
+        })
+    }
+
+    /// One control period with the tracks at `tracks`, the arm held.
+    pub fn step(&mut self, tracks: &TrackCommand) -> Result<super::StepReport, SimError> {
+        let kp = Vector4::new(4e3, 8e3, 8e3, 200.0);
+        let kd = Vector4::new(400.0, 800.0, 800.0, 5.0);
+        let s = self.plant.sense();
+        let tau = self.dynamics.gravity_torque(&s.q) + kp.component_mul(&(self.q_hold - s.q))
+            - kd.component_mul(&s.qd);
+        self.plant.step(&ArmCommand { tau }, tracks)
+    }
+}
+
+/// Drives the belts at constant commands `[left, right]` from rest with the arm held at
+/// `q_hold` and measures the steady circle.
+pub fn steady(
     model: &RobotModel,
     config: &PlantConfig,
     q_hold: &Vector4<f64>,
-    dynamics: &ArmDynamics,
-    speed: f64,
-    radius: f64,
-) -> Result<Circle, SimError> {
-    let initial = InitialState {
-        q_rad: [q_hold[0], q_hold[1], q_hold[2], q_hold[3]],
-        ..InitialState::default()
-    };
-    let mut plant = Plant::new(model, config, &initial)?;
-    let gauge = model.chassis.track_gauge;
-    let w = speed / radius;
+    belts_mps: [f64; 2],
+) -> Result<Steady, SimError> {
+    let mut holder = Holder::new(model, config, q_hold)?;
     let tracks = TrackCommand {
-        left_mps: speed - 0.5 * w * GRID_SKID_FACTOR * gauge,
-        right_mps: speed + 0.5 * w * GRID_SKID_FACTOR * gauge,
+        left_mps: belts_mps[0],
+        right_mps: belts_mps[1],
     };
-    let kp = Vector4::new(4e3, 8e3, 8e3, 200.0);
-    let kd = Vector4::new(400.0, 800.0, 800.0, 5.0);
     let dt = config.control_period_s;
     let settle = (SETTLE_S / dt).round() as usize;
     let average = (AVERAGE_S / dt).round() as usize;
-    let mut sum = [0.0; 5];
+    let mut sum = [0.0; 7];
     for k in 0..settle + average {
-        let s = plant.sense();
-        let tau = dynamics.gravity_torque(&s.q) + kp.component_mul(&(q_hold - s.q))
-            - kd.component_mul(&s.qd);
-        plant.step(&ArmCommand { tau }, &tracks)?;
+        let report = holder.step(&tracks)?;
         if k >= settle {
-            let s = plant.sense();
+            let s = holder.plant.sense();
             let c = &s.chassis;
             for (acc, v) in sum.iter_mut().zip([
                 c.v,
@@ -100,12 +143,46 @@ fn circle(
                 c.w,
                 s.track_speeds_mps[0],
                 s.track_speeds_mps[1],
+                report.track_force_n[0],
+                report.track_force_n[1],
             ]) {
                 *acc += v;
             }
         }
     }
-    let [v, vy, w, bl, br] = sum.map(|x| x / average as f64);
+    let [v, vy, w, bl, br, fl, fr] = sum.map(|x| x / average as f64);
+    let mut loads_n: [Vec<f64>; 2] = Default::default();
+    for st in holder.plant.track_stations() {
+        loads_n[st.side].push(st.ground_force_n.z);
+    }
+    Ok(Steady {
+        v_mps: v,
+        v_lateral_mps: vy,
+        w_radps: w,
+        belt_mps: [bl, br],
+        force_n: [fl, fr],
+        loads_n,
+    })
+}
+
+/// Drives one steady circle and measures it: constant belt speeds for a circle of `radius`
+/// (+ left) at `speed` made with the grid's skid factor, the arm held at `q_hold`.
+pub fn circle(
+    model: &RobotModel,
+    config: &PlantConfig,
+    q_hold: &Vector4<f64>,
+    speed: f64,
+    radius: f64,
+) -> Result<Circle, SimError> {
+    let gauge = model.chassis.track_gauge;
+    let w = speed / radius;
+    let belts = [
+        speed - 0.5 * w * GRID_SKID_FACTOR * gauge,
+        speed + 0.5 * w * GRID_SKID_FACTOR * gauge,
+    ];
+    let m = steady(model, config, q_hold, belts)?;
+    let (v, vy, w) = (m.v_mps, m.v_lateral_mps, m.w_radps);
+    let [bl, br] = m.belt_mps;
     Ok(Circle {
         command_speed_mps: speed,
         command_radius_m: radius,
@@ -144,20 +221,11 @@ pub fn identify_slip(
         obstacles: Vec::new(),
         ..config.clone()
     };
-    let mut dynamics = ArmDynamics::new(model, config.payload_kg);
-    dynamics.gravity = config.gravity_mps2;
     let mut circles = Vec::new();
     for &speed in &SPEEDS_MPS {
         for &radius in &RADII_M {
             for sign in [1.0, -1.0] {
-                circles.push(circle(
-                    model,
-                    &config,
-                    q_hold,
-                    &dynamics,
-                    speed,
-                    sign * radius,
-                )?);
+                circles.push(circle(model, &config, q_hold, speed, sign * radius)?);
             }
         }
     }
@@ -189,6 +257,70 @@ pub fn identify_slip(
     })
 }
 
+/// The check circles at each end of the range: (speed m/s, radius m), each driven both ways.
+/// The tightest, fastest circle of the grid (the largest lateral acceleration, where the
+/// friction limit shows) and a gentle one.
+pub const RANGE_CHECK_CIRCLES: [(f64, f64); 2] = [(1.0, 0.6), (0.6, 2.0)];
+
+/// The default friction range: the dry-ground band of [`PlantConfig::ground_friction`]'s
+/// documentation (rubber pads on concrete or asphalt, 0.6..0.8) around the scenario's value.
+pub const FRICTION_HALF_RANGE: f64 = 0.1;
+
+/// Drives [`RANGE_CHECK_CIRCLES`] at each end of `range` (the friction at the two ends with
+/// the scenario's payload, then the payload at its two ends with the scenario's friction)
+/// and measures how well `slip` predicts them.
+pub fn check_range(
+    model: &RobotModel,
+    config: &PlantConfig,
+    q_hold: &Vector4<f64>,
+    slip: &SlipModel,
+    ground_friction: [f64; 2],
+    payload_kg: [f64; 2],
+) -> Result<IdentifiedRange, SimError> {
+    let mut ends = Vec::new();
+    for mu in ground_friction {
+        ends.push((mu, config.payload_kg));
+    }
+    for p in payload_kg {
+        ends.push((config.ground_friction, p));
+    }
+    let mut checks = Vec::new();
+    for (mu, payload) in ends {
+        let config = PlantConfig {
+            obstacles: Vec::new(),
+            ground_friction: mu,
+            payload_kg: payload,
+            ..config.clone()
+        };
+        let (mut lateral, mut belt) = (0.0f64, 0.0f64);
+        let mut n = 0;
+        for &(speed, radius) in &RANGE_CHECK_CIRCLES {
+            for sign in [1.0, -1.0] {
+                let c = circle(model, &config, q_hold, speed, sign * radius)?;
+                lateral =
+                    lateral.max((slip.lateral_speed(c.v_mps, c.w_radps) - c.v_lateral_mps).abs());
+                let t = slip.track_speeds(c.v_mps, c.w_radps);
+                belt = belt
+                    .max((t.left - c.belt_left_mps).abs())
+                    .max((t.right - c.belt_right_mps).abs());
+                n += 1;
+            }
+        }
+        checks.push(RangeCheck {
+            ground_friction: mu,
+            payload_kg: payload,
+            circles: n,
+            lateral_max_mps: lateral,
+            belt_max_mps: belt,
+        });
+    }
+    Ok(IdentifiedRange {
+        ground_friction,
+        payload_kg,
+        checks,
+    })
+}
+
 /// The file `firetwin identify-slip` writes: the model, how it was made, its residuals and the
 /// circles it was fitted on. Scenarios name it as `robot.slip_model`.
 #[derive(Debug, Clone, Serialize, serde::Deserialize)]
@@ -200,6 +332,10 @@ pub struct SlipFile {
     pub basis: Vec<String>,
     pub model: SlipModel,
     pub fit: FitSummary,
+    /// The robot, plant and range the model was identified on (none in files made before
+    /// firetwin recorded them: those warn when used).
+    #[serde(default)]
+    pub identified_on: Option<IdentifiedOn>,
     #[serde(default)]
     pub circles: Vec<Circle>,
 }
@@ -215,7 +351,7 @@ pub struct FitSummary {
 }
 
 impl SlipFile {
-    pub fn new(made_by: &str, id: &Identification) -> Self {
+    pub fn new(made_by: &str, id: &Identification, identified_on: IdentifiedOn) -> Self {
         Self {
             made_by: made_by.to_string(),
             basis: crate::control::slip::BASIS_NAMES
@@ -229,6 +365,7 @@ impl SlipFile {
                 belt_rms_mps: id.belt_rms_mps,
                 belt_max_mps: id.belt_max_mps,
             },
+            identified_on: Some(identified_on),
             circles: id.circles.clone(),
         }
     }

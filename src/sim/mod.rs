@@ -40,6 +40,7 @@ pub mod error;
 pub mod identify;
 pub mod plant;
 pub mod sensors;
+pub mod slip_record;
 mod stops;
 pub mod tracks;
 mod world;
