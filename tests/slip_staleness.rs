@@ -140,3 +140,30 @@ fn a_wider_track_names_the_gauge() {
         found[0].1
     );
 }
+
+/// A sweep over a mass on the Rapier plant identifies each variant's own slip model first,
+/// says so once with the cost, and runs the mission with it (no stale-model warning).
+#[test]
+fn sweeping_a_mass_on_the_rapier_plant_reidentifies_the_variant() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = dir.path().join("rows.json");
+    let out = firetwin(&[
+        "sweep",
+        "scenarios/class_20a.toml",
+        "--quiet",
+        "--set",
+        "mass.chassis=330:330:1",
+        "--out",
+        s(&rows),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(stderr.matches("note: ").count(), 1, "{stderr}");
+    assert!(stderr.contains("link chassis mass_kg"), "{stderr}");
+    assert!(stderr.contains("identified on its own robot"), "{stderr}");
+    assert!(!stderr.contains(WARNING), "{stderr}");
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rows).unwrap()).unwrap();
+    let row = &rows["rows"][0];
+    assert!(row["results"]["max_e2_mm"].as_f64().is_some(), "{row}");
+}

@@ -276,13 +276,16 @@ impl Base {
                 reason: users(e.to_string()),
                 reach,
             },
-            Ok(mission) => match MissionPlant::build(&mission, self.plant) {
+            Ok(mission) => match self
+                .own_slip_model(dir, &scenario, urdf, values, mission)
+                .and_then(|m| MissionPlant::build(&m, self.plant).map(|p| (m, p)))
+            {
                 Err(e) => VariantRun::Refused {
                     reason: users(e.to_string()),
                     reach,
                     planning: false,
                 },
-                Ok(mut plant) => {
+                Ok((mission, mut plant)) => {
                     let outcome = plant.run(&mission, &mut Quiet);
                     let report = Report::new(&mission, &outcome, plant.kind().label(), 0.0);
                     VariantRun::Ran(Box::new(Ran {
@@ -293,6 +296,84 @@ impl Base {
                 }
             },
         })
+    }
+
+    /// On the Rapier plant, a variant whose robot is not the one the scenario's slip model
+    /// was identified on (a mass, the track gauge, an arm dimension that moves the carry
+    /// pose's centre of mass beyond the record's tolerance: see `sim::slip_record`) gets a
+    /// model of its own: identified on the variant's robot and plant ([`identify_slip`]'s 40
+    /// steady circles, 3–4 s on one core), written beside the variant's scenario, which then
+    /// names it. The range the base model states is kept (not re-checked). Once per command
+    /// stderr says so, with the cost.
+    fn own_slip_model(
+        &self,
+        dir: &Path,
+        scenario: &Path,
+        urdf: &Path,
+        values: &[(&[String], toml_edit::Value)],
+        mission: Mission,
+    ) -> Result<Mission, crate::mission::MissionError> {
+        use crate::mission::physics;
+        use crate::sim::identify::{identify_slip, SlipFile};
+        use crate::sim::slip_record::{findings, note_once, IdentifiedOn, IdentifiedRange};
+        let (Some(slip), PlantKind::Physics) = (&self.slip_abs, self.plant) else {
+            return Ok(mission);
+        };
+        let model = physics::actuated_model(&mission);
+        let config = physics::plant_config(&mission);
+        let q = mission.stage1.q_carry();
+        let Some((key, _)) = findings(slip, &model, &config, &q)
+            .into_iter()
+            .find(|(key, _)| key.contains(" robot: "))
+        else {
+            return Ok(mission);
+        };
+        let what = key.split(" robot: ").nth(1).unwrap_or_default();
+        note_once(
+            &format!("re-identify {key}"),
+            &format!(
+                "variants change what the slip model {} was identified on ({what}): each such \
+                 variant's slip model is identified on its own robot before its mission (40 \
+                 steady circles on the Rapier plant, about 3–4 s a variant)",
+                slip.display()
+            ),
+        );
+        let invalid = |message: String| crate::mission::MissionError::Invalid {
+            file: scenario.to_path_buf(),
+            message,
+        };
+        let id = identify_slip(&model, &config, &q)
+            .map_err(|e| invalid(format!("the variant's slip model: plant: {e}")))?;
+        let range = std::fs::read_to_string(slip)
+            .ok()
+            .and_then(|t| toml::from_str::<SlipFile>(&t).ok())
+            .and_then(|f| f.identified_on)
+            .map_or(
+                IdentifiedRange {
+                    ground_friction: [config.ground_friction; 2],
+                    payload_kg: [config.payload_kg; 2],
+                    checks: Vec::new(),
+                },
+                |on| IdentifiedRange {
+                    checks: Vec::new(),
+                    ..on.range
+                },
+            );
+        let file = dir.join("slip.toml");
+        let made_by = format!(
+            "firetwin sweep: the variant's own, from {}",
+            self.scenario_name
+        );
+        let text =
+            SlipFile::new(&made_by, &id, IdentifiedOn::new(&model, &config, &q, range)).to_toml();
+        std::fs::write(&file, text).map_err(|e| invalid(format!("{}: {e}", file.display())))?;
+        let text = self
+            .template
+            .render_values(values, urdf, Some(&file))
+            .map_err(invalid)?;
+        std::fs::write(scenario, text)
+            .map_err(|e| invalid(format!("{}: {e}", scenario.display())))?;
+        Mission::prepare(scenario)
     }
 
     /// Writes a variant with `values` (one per target: URDF keys into `dir/robot.urdf`,
