@@ -10,6 +10,7 @@ mod optimize;
 mod rate;
 pub mod run;
 mod sweep;
+mod track_theory;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -50,6 +51,8 @@ pub enum Command {
     Rate(rate::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
     IdentifySlip(identify::Args),
+    /// The track force model and the Rapier plant against skid-steer theory (Wong).
+    TrackTheory(track_theory::Args),
 }
 
 /// A failure that ends the command with exit code 2.
@@ -92,6 +95,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Check(args) => check::run(&args),
         Command::Rate(args) => rate::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
+        Command::TrackTheory(args) => track_theory::run(&args).map(|()| ExitCode::SUCCESS),
     }
 }
 

@@ -42,6 +42,8 @@ pub mod plant;
 pub mod sensors;
 pub mod slip_record;
 mod stops;
+pub mod track_report;
+pub mod track_theory;
 pub mod tracks;
 mod world;
 
