@@ -30,12 +30,18 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let mission = Mission::prepare(&path)?;
     let config = physics::plant_config(&mission);
+    let model = physics::actuated_model(&mission);
+    let q = mission.stage1.q_carry();
+    if let Some(slip) = mission.scenario.slip_model_path(&mission.scenario_path) {
+        // The out-of-sample checks use the scenario's slip model.
+        firetwin::sim::slip_record::warn_if_stale(&slip, &model, &config, &q);
+    }
     eprintln!("track-theory: about 20 steady circles and 3 open-loop paths on the Rapier plant…");
     let report = firetwin::sim::track_report::run(
         &path.display().to_string(),
-        &physics::actuated_model(&mission),
+        &model,
         &config,
-        &mission.stage1.q_carry(),
+        &q,
         mission.scenario.robot.slip.as_ref(),
     )
     .map_err(|e| CliError::BadArgument {

@@ -473,3 +473,80 @@ pub fn warn_if_stale(
         warn_once(&key, &message);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record() -> IdentifiedOn {
+        let model = RobotModel::load("urdf/fire_manipulator.urdf").expect("shipped URDF");
+        let range = IdentifiedRange {
+            ground_friction: [0.6, 0.8],
+            payload_kg: [0.0, 3.0],
+            checks: Vec::new(),
+        };
+        let q = Vector4::new(1.57, 1.79, -0.30, -1.40);
+        IdentifiedOn::new(&model, &PlantConfig::default(), &q, range)
+    }
+
+    #[test]
+    fn the_centre_of_mass_moves_within_its_tolerance_without_a_change() {
+        let a = record();
+        assert!(a.changes(&a).is_empty());
+        let mut b = a.clone();
+        b.carry.com_m[1] += 0.5 * COM_TOLERANCE_M;
+        b.carry.q_rad[0] += 0.1;
+        assert!(a.changes(&b).is_empty(), "{:?}", a.changes(&b));
+        b.carry.com_m[1] += COM_TOLERANCE_M;
+        let changes = a.changes(&b);
+        assert_eq!(changes.len(), 1);
+        assert_eq!(changes[0].0, "centre of mass in the carry pose");
+    }
+
+    #[test]
+    fn each_changed_value_is_named_with_both_values() {
+        let a = record();
+        let mut b = a.clone();
+        b.links.get_mut("link_2").unwrap().inertia_kgm2[1] *= 1.01;
+        b.plant.road_wheels_per_track = 6;
+        b.links.remove("thermal_camera");
+        let texts: Vec<String> = a.changes(&b).into_iter().map(|(_, t)| t).collect();
+        assert_eq!(texts.len(), 3, "{texts:?}");
+        assert!(texts
+            .iter()
+            .any(|t| t.starts_with("link link_2 inertia iyy")));
+        assert!(texts.contains(&"plant.road_wheels_per_track 5 → 6".to_string()));
+        assert!(texts.contains(&"link thermal_camera removed".to_string()));
+    }
+
+    #[test]
+    fn the_range_ends_are_inside() {
+        let a = record();
+        let mut c = PlantConfig::default();
+        for (mu, payload, outside) in [(0.6, 0.0, 0), (0.8, 3.0, 0), (0.59, 1.5, 1), (0.7, 3.1, 1)]
+        {
+            c.ground_friction = mu;
+            c.payload_kg = payload;
+            assert_eq!(
+                a.outside_range(&c).len(),
+                outside,
+                "μ {mu}, payload {payload}"
+            );
+        }
+        c.ground_friction = 0.7;
+        c.payload_kg = 1.0;
+        c.friction_patches.push(crate::sim::FrictionPatch {
+            center_m: [0.0, 0.0],
+            yaw_rad: 0.0,
+            half_extents_m: [1.0, 1.0],
+            friction: 0.3,
+        });
+        let out = a.outside_range(&c);
+        assert_eq!(out.len(), 1);
+        assert!(
+            out[0].1.contains("friction_patches[0].friction 0.3"),
+            "{}",
+            out[0].1
+        );
+    }
+}
