@@ -214,3 +214,41 @@ fn the_turning_centre_moves_ahead_and_the_tracks_slide_out_below_mu_g() {
         }
     }
 }
+
+/// In the quasi-static Coulomb limit the ground's forces depend only on where the three ICRs
+/// are, so one steering efficiency η = w·B/(b_o − b_i) holds for every speed ratio: the
+/// strips' η is one number to the solver's and quadrature's 1e-3; the force model's and
+/// the plant's equal the Coulomb stations' within 1 % while the stations slide faster than
+/// v_ε (ρ ≤ 0.5 at 0.4 m/s).
+#[test]
+fn one_steering_efficiency_holds_for_every_ratio_in_the_coulomb_limit() {
+    let r = report();
+    let b = r.chassis.tread_m;
+    let eta = |t: &firetwin::sim::track_theory::SteadyTurn| {
+        t.w_radps * b / (t.belt_mps[1] - t.belt_mps[0])
+    };
+    let first = &r.radius[0];
+    let (strips0, stations0) = (
+        eta(&first.coulomb.unwrap()),
+        eta(&first.stations_coulomb.unwrap()),
+    );
+    for row in r.radius.iter().filter(|row| row.ratio <= 0.5) {
+        let strips = eta(&row.coulomb.unwrap());
+        assert!(
+            (strips - strips0).abs() < 1e-3,
+            "ρ {}: η {strips} vs {strips0}",
+            row.ratio
+        );
+        for (name, t) in [
+            ("force model", row.force_model.unwrap()),
+            ("Rapier", row.plant),
+        ] {
+            assert!(
+                rel(eta(&t), stations0) < 0.01,
+                "ρ {}: {name} η {} vs Coulomb stations {stations0}",
+                row.ratio,
+                eta(&t)
+            );
+        }
+    }
+}

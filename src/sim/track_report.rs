@@ -492,6 +492,43 @@ impl TheoryReport {
                         .and_then(|r| Some(pct(r.stations_coulomb?.w_radps, r.coulomb?.w_radps)))
                         .unwrap_or(f64::NAN)
                 );
+                let eta = |f: &dyn Fn(&RadiusRow) -> Option<SteadyTurn>| {
+                    let etas: Vec<f64> = self
+                        .radius
+                        .iter()
+                        .filter(|r| r.ratio <= 0.5)
+                        .filter_map(|r| {
+                            let t = f(r)?;
+                            Some(t.w_radps * c.tread_m / (t.belt_mps[1] - t.belt_mps[0]))
+                        })
+                        .collect();
+                    let lo = etas.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = etas.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    if etas.is_empty() {
+                        "—".to_string()
+                    } else if hi - lo < 5e-4 {
+                        format!("{lo:.3}")
+                    } else {
+                        format!("{lo:.3}–{hi:.3}")
+                    }
+                };
+                let _ = writeln!(
+                    w,
+                    "- **Constant track ICRs in the Coulomb limit:** at low speed the yaw rate \
+                     is w = η (b_o − b_i)/B with one steering efficiency η for every ratio \
+                     ρ ≤ 0.5: {} (Coulomb strips), {} (Coulomb stations), {} (force model), {} \
+                     (Rapier). Under Coulomb friction the ground's forces depend only on \
+                     where the three ICRs are (they set the sliding direction at every point; \
+                     the sliding speed does not count), so the three balances of a \
+                     quasi-static turn fix the ICRs whatever the belt speeds: Martínez et \
+                     al.'s constant-ICR model is exact in this limit. What the identified slip model adds on its basis (the yaw rate and \
+                     the lateral acceleration) comes from v_ε in gentle turns and from the \
+                     centrifugal force at speed.",
+                    eta(&|r| r.coulomb),
+                    eta(&|r| r.stations_coulomb),
+                    eta(&|r| r.force_model),
+                    eta(&|r| Some(r.plant))
+                );
                 let _ = writeln!(
                     w,
                     "- **Force model against Coulomb on its stations:** thrust {:+.2} %; turning \
