@@ -9,6 +9,8 @@ use firetwin::mission::{physics, Mission};
 use firetwin::sim::track_report::{self, TheoryReport};
 use firetwin::sim::track_theory::{belts_for_ratio, kinematic, solve_steady, Contact, Friction};
 
+/// What `firetwin track-theory scenarios/class_20a.toml` computes (with the out-of-sample
+/// slip checks, ≈ 1 s).
 fn report() -> &'static TheoryReport {
     static REPORT: OnceLock<TheoryReport> = OnceLock::new();
     REPORT.get_or_init(|| {
@@ -18,10 +20,23 @@ fn report() -> &'static TheoryReport {
             &physics::actuated_model(&m),
             &physics::plant_config(&m),
             &m.stage1.q_carry(),
-            None,
+            m.scenario.robot.slip.as_ref(),
         )
         .unwrap()
     })
+}
+
+/// docs/track-theory.md is what the command writes today (the plant is deterministic): a
+/// change to the track model, the plant or the robot that moves a figure fails here until
+/// the page is regenerated.
+#[test]
+fn the_committed_page_is_what_the_command_writes() {
+    let command = "firetwin track-theory scenarios/class_20a.toml --markdown docs/track-theory.md";
+    let committed = std::fs::read_to_string("docs/track-theory.md").unwrap();
+    assert!(
+        report().to_markdown(command) == committed,
+        "docs/track-theory.md is stale: rerun `{command}`"
+    );
 }
 
 fn rel(a: f64, b: f64) -> f64 {
