@@ -206,18 +206,17 @@ pub fn check_slip(
         if k >= first {
             let s = holder.plant.sense();
             let (vm, wm) = (s.chassis.v, s.chassis.w);
-            let (v_next, w_next) = path.at(t + dt);
-            let _ = v_next;
             let predicted = slip.lateral_speed(vm, wm);
             let e_lat = predicted - s.chassis_v_lateral_mps;
-            let e_yaw = wm - w_next;
+            // Against the yaw rate the step's track speeds were made for.
+            let e_yaw = wm - w;
             lat2 += e_lat * e_lat;
             yaw2 += e_yaw * e_yaw;
             latmax = latmax.max(e_lat.abs());
             yawmax = yawmax.max(e_yaw.abs());
             lat_m += s.chassis_v_lateral_mps;
             lat_p += predicted;
-            w_a += w_next;
+            w_a += w;
             w_m += wm;
             n += 1;
         }
