@@ -464,7 +464,7 @@ impl TheoryReport {
                 let _ = writeln!(
                     w,
                     "- **Wong's closed form against the Coulomb strips (pivot turn):** the \
-                     strips' thrust is {:+.1} % of Wong's μWL/(4B): an effective coefficient \
+                     strips' thrust differs from Wong's μWL/(4B) by {:+.1} %: an effective coefficient \
                      of lateral resistance μ_t = {:.3} for μ = {}. Wong's closed form adds the \
                      full lateral resistance μ·p to the longitudinal thrust at every point, more \
                      than Coulomb's μ·p for the resultant; with friction opposite the local \
