@@ -40,7 +40,10 @@ pub mod error;
 pub mod identify;
 pub mod plant;
 pub mod sensors;
+pub mod slip_record;
 mod stops;
+pub mod track_report;
+pub mod track_theory;
 pub mod tracks;
 mod world;
 
