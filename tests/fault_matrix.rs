@@ -35,7 +35,9 @@ fn assert_finite(v: &serde_json::Value, at: &str) {
             assert!(n.as_f64().is_some_and(f64::is_finite), "{at} = {n}")
         }
         serde_json::Value::Null => assert!(
-            at.ends_with("reignited_at_s") || at.ends_with("settle_s"),
+            at.ends_with("reignited_at_s")
+                || at.ends_with("settle_s")
+                || at.ends_with("fire_out_s"),
             "{at} is null (NaN or infinity in the report?)"
         ),
         serde_json::Value::Array(a) => {
