@@ -31,8 +31,8 @@ use crate::mission::physics::PlantKind;
 use crate::mission::{Mission, MissionError};
 use crate::report::{Report, Verdict};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::sweep::{Base, Outcome, SweepError};
-use crate::trials::{trial_edits, trial_seed, wilson_interval, Spread};
+use crate::sweep::{Base, SweepError};
+use crate::trials::{run_trial, wilson_interval, Spread};
 
 /// EN 3-7 / ISO 7165 class A ratings (the crib's length in decimetres).
 pub const LADDER_A: &[u32] = &[5, 8, 13, 21, 27, 34, 43, 55];
@@ -542,18 +542,14 @@ impl RateFile {
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "firetwin rate: {} — {} {} kg, {} s discharge, {} plant, {} trial(s) a rung{}",
+            "firetwin rate: {} — {} {} kg, {} s discharge, {} plant, {} trial(s) a rung, {}",
             d.scenario,
             d.agent.name(),
             d.charge_kg,
             d.discharge_time_s,
             d.plant.label(),
             d.trials,
-            if d.vary_all {
-                ", every source of [variation] varied"
-            } else {
-                ", only the scenario's own [variation] vary"
-            }
+            crate::trials::vary_text(d.vary_all)
         );
         let _ = writeln!(
             out,
@@ -703,9 +699,6 @@ impl Rate {
     ) -> Result<RateFile, RateError> {
         let class_key: Vec<String> = vec!["fire".into(), "class".into()];
         let rating_key: Vec<String> = vec!["fire".into(), "rating".into()];
-        let urdf = self.base.urdf();
-        // Every rung names the same file; its reason does not repeat it.
-        let prefix = format!("{}: ", self.base.scenario_name);
         let d = &self.definition;
         let items: Vec<(Rung, usize)> = self
             .rungs
@@ -715,9 +708,7 @@ impl Rate {
         let rows = self
             .base
             .run_each(&items, jobs, progress, |&(rung, i), dir| {
-                let seed = trial_seed(d.seed, i);
-                let edits = trial_edits(seed, d.vary_all);
-                let mut values = vec![
+                let fire = [
                     (
                         class_key.as_slice(),
                         toml_edit::Value::from(rung.class.to_string()),
@@ -727,16 +718,10 @@ impl Rate {
                         toml_edit::Value::from(i64::from(rung.rating)),
                     ),
                 ];
-                values.extend(edits.iter().map(|(k, v)| (k.as_slice(), v.clone())));
-                Ok(match self.base.run_variant(dir, urdf, &values)? {
-                    Outcome::Refused { reason, .. } => {
-                        let reason = reason
-                            .strip_prefix(&prefix)
-                            .map(str::to_string)
-                            .unwrap_or(reason);
-                        RungRow::refused(rung, i + 1, seed, reason)
-                    }
-                    Outcome::Ran { report, .. } => RungRow::ran(rung, i + 1, seed, &report),
+                let (seed, run) = run_trial(&self.base, dir, &fire, i, d.vary_all)?;
+                Ok(match run {
+                    Ok(report) => RungRow::ran(rung, i + 1, seed, &report),
+                    Err(reason) => RungRow::refused(rung, i + 1, seed, reason),
                 })
             })?;
         Ok(RateFile::new(self.definition.clone(), rows))

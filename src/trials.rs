@@ -52,6 +52,15 @@ pub fn trial_seed(seed: u64, trial: usize) -> u64 {
     (z ^ (z >> 31)) >> 33
 }
 
+/// What trials varied, as the summaries say it.
+pub fn vary_text(vary_all: bool) -> &'static str {
+    if vary_all {
+        "every source of [variation] varied"
+    } else {
+        "only the scenario's own [variation] vary"
+    }
+}
+
 /// The scenario edits that make a trial: its seed and, unless `vary_all` is false (the
 /// scenario's own `[variation] vary` then stands), every source varied.
 pub fn trial_edits(seed: u64, vary_all: bool) -> Vec<(Vec<String>, toml_edit::Value)> {
@@ -67,6 +76,33 @@ pub fn trial_edits(seed: u64, vary_all: bool) -> Vec<(Vec<String>, toml_edit::Va
         ));
     }
     edits
+}
+
+/// Trial `trial` (0-based) of the scenario of `base` with `values` set as well (a rung's fire):
+/// its seed, and its report or why the mission refused it (the reason without the user's
+/// scenario name in front: every trial names the same file).
+pub fn run_trial(
+    base: &Base,
+    dir: &Path,
+    values: &[(&[String], toml_edit::Value)],
+    trial: usize,
+    vary_all: bool,
+) -> Result<(u64, Result<Box<Report>, String>), SweepError> {
+    let seed = trial_seed(base.scenario.seed, trial);
+    let edits = trial_edits(seed, vary_all);
+    let mut all = values.to_vec();
+    all.extend(edits.iter().map(|(k, v)| (k.as_slice(), v.clone())));
+    let prefix = format!("{}: ", base.scenario_name);
+    Ok((
+        seed,
+        match base.run_variant(dir, base.urdf(), &all)? {
+            Outcome::Refused { reason, .. } => Err(reason
+                .strip_prefix(&prefix)
+                .map(str::to_string)
+                .unwrap_or(reason)),
+            Outcome::Ran { report, .. } => Ok(report),
+        },
+    ))
 }
 
 /// One trial's result: its seed, verdict and main figures (absent for a refused trial).
@@ -230,11 +266,7 @@ impl TrialsFile {
             d.scenario,
             d.plant.label(),
             d.seed,
-            if d.vary_all {
-                "every source of [variation] varied"
-            } else {
-                "only the scenario's own [variation] vary"
-            }
+            vary_text(d.vary_all)
         );
         let [lo, hi] = self.interval_95;
         let _ = writeln!(
@@ -318,26 +350,12 @@ impl Trials {
     ) -> Result<TrialsFile, SweepError> {
         let d = &self.definition;
         let indices: Vec<usize> = (0..d.trials).collect();
-        let prefix = format!("{}: ", self.base.scenario_name);
         let rows = self.base.run_each(&indices, jobs, progress, |&i, dir| {
-            let seed = trial_seed(d.seed, i);
-            let edits = trial_edits(seed, d.vary_all);
-            let values: Vec<(&[String], toml_edit::Value)> = edits
-                .iter()
-                .map(|(k, v)| (k.as_slice(), v.clone()))
-                .collect();
-            Ok(
-                match self.base.run_variant(dir, self.base.urdf(), &values)? {
-                    Outcome::Refused { reason, .. } => {
-                        let reason = reason
-                            .strip_prefix(&prefix)
-                            .map(str::to_string)
-                            .unwrap_or(reason);
-                        TrialRow::refused(i + 1, seed, reason)
-                    }
-                    Outcome::Ran { report, .. } => TrialRow::ran(i + 1, seed, &report),
-                },
-            )
+            let (seed, run) = run_trial(&self.base, dir, &[], i, d.vary_all)?;
+            Ok(match run {
+                Ok(report) => TrialRow::ran(i + 1, seed, &report),
+                Err(reason) => TrialRow::refused(i + 1, seed, reason),
+            })
         })?;
         Ok(TrialsFile::new(d.clone(), rows))
     }
