@@ -625,18 +625,24 @@ fn long_side_passes_rest_the_arm_in_carry_over_the_ends() {
     assert!(carried as f64 * 0.005 > 4.8, "{carried} samples in carry");
 }
 
+/// Refused on the fast plan and on the horseshoe, naming the key and the plan the user set.
 #[test]
 fn long_side_passes_are_refused_on_the_fast_plan_naming_the_key() {
     use firetwin::plan::{LayoutConfig, PassSides, PlanKind};
     let model = model();
-    let cfg = Stage1Config {
-        layout: LayoutConfig {
-            plan: PlanKind::Fast,
-            passes: PassSides::LongSides,
+    for (plan, name) in [(PlanKind::Fast, "fast"), (PlanKind::Horseshoe, "horseshoe")] {
+        let cfg = Stage1Config {
+            layout: LayoutConfig {
+                plan,
+                passes: PassSides::LongSides,
+                ..Default::default()
+            },
             ..Default::default()
-        },
-        ..Default::default()
-    };
-    let err = Stage1Plan::new(&model, &CRIB_20A, &cfg).expect_err("refused");
-    assert!(err.to_string().contains("stage1.passes"), "{err}");
+        };
+        let err = Stage1Plan::new(&model, &CRIB_20A, &cfg)
+            .expect_err("refused")
+            .to_string();
+        assert!(err.contains("stage1.passes"), "{err}");
+        assert!(err.contains(&format!("stage1.plan = \"{name}\"")), "{err}");
+    }
 }

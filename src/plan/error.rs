@@ -73,9 +73,12 @@ pub enum PlanError {
     /// Even the slowest plan breaks a rate or torque limit.
     #[error("even at {scale} of the scenario's speeds: {source}")]
     NoSlowerPlan { scale: f64, source: Box<PlanError> },
-    /// The fast plan cannot place its passes.
-    #[error("stage1.plan = \"fast\": {problem}")]
-    Layout { problem: String },
+    /// The fast plan or the horseshoe cannot place its passes (`plan`: the one the user set).
+    #[error("stage1.plan = \"{}\": {problem}", plan.name())]
+    Layout {
+        plan: super::PlanKind,
+        problem: String,
+    },
     /// Trajectory I on one side does not finish before the chassis reaches the next K point.
     #[error(
         "trajectory I on side {side} ends at t = {ends_s:.3} s, after the chassis reaches \

@@ -92,6 +92,15 @@ pub enum PlanKind {
 }
 
 impl PlanKind {
+    /// The name a scenario gives it (`[stage1] plan`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanKind::Paper => "paper",
+            PlanKind::Fast => "fast",
+            PlanKind::Horseshoe => "horseshoe",
+        }
+    }
+
     /// Planned for time: one blend from each pass to the next, and the top spray begun during
     /// the last edge (the fast plan and the horseshoe).
     pub fn for_time(self) -> bool {
@@ -184,6 +193,7 @@ impl LayoutConfig {
         }
         if self.passes != PassSides::EverySide && self.plan != PlanKind::Paper {
             return Err(PlanError::Layout {
+                plan: self.plan,
                 problem: "stage1.passes = \"long_sides\" is a setting of the paper's plan; the \
                           fast plan and the horseshoe place their own passes (set stage1.plan = \"paper\")"
                     .into(),
@@ -1144,6 +1154,7 @@ impl Stage1Plan {
             (0..4).find(|&i| elements[i].end_spray.is_some() && ranges[i] == (0.0, 0.0))
         {
             return Err(PlanError::Layout {
+                plan: layout.plan,
                 problem: format!(
                     "pass {}, the end-face sweep, strikes its face nowhere within reach along the \
                      side (stage1.end_spray_*)",
@@ -1198,6 +1209,7 @@ impl Stage1Plan {
                 (0..4).find(|&j| delta[j] > used[j].1 + 1e-9 || delta[j] < used[j].0 - 1e-9)
             {
                 return Err(PlanError::Layout {
+                    plan: layout.plan,
                     problem: format!(
                         "the passes cannot be placed: side {}'s would have to move {:.3} s from abeam \
                          its face, and its reach allows [{:.3}, {:.3}] s (lower stage1.blend_s or \
@@ -1336,7 +1348,8 @@ impl Stage1Plan {
             return Ok(std::array::from_fn(side_pass));
         }
         let face_z = config.crib_faces_z_m.ok_or_else(|| PlanError::Layout {
-            problem: "stage1.plan = \"horseshoe\" needs a crib's end faces to aim at".into(),
+            plan: layout.plan,
+            problem: "it needs a crib's end faces to aim at".into(),
         })?;
         // A sweep follows its side's pass after `end_spray_blend_s`: anchored where it comes
         // after that pass placed abeam.
@@ -1352,7 +1365,8 @@ impl Stage1Plan {
                 layout.end_spray_pitch_deg,
             )
             .ok_or_else(|| PlanError::Layout {
-                problem: "stage1.plan = \"horseshoe\" goes round a crib, not a tray".into(),
+                plan: layout.plan,
+                problem: "it goes round a crib, not a tray".into(),
             })?;
             let duration = layout.end_spray_s / scale;
             let pass_s = pass.path.length() / pass.speed;
