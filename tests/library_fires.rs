@@ -12,7 +12,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{repo_path, s};
+use common::{repo_path, with_absolute_robot_paths};
 use firetwin::fire::{valid_ratings, FireClass};
 use firetwin::mission::physics::{MissionPlant, PlantKind};
 use firetwin::mission::{Mission, Quiet};
@@ -27,23 +27,13 @@ const LARGER: Extinguisher = (15.0, 20.0);
 /// `scenarios/class_20a.toml` with `[fire]` and `[extinguisher]` changed, in `dir`.
 fn scenario(dir: &Path, class: FireClass, rating: u32, ex: Extinguisher) -> PathBuf {
     let text = std::fs::read_to_string(repo_path("scenarios/class_20a.toml")).unwrap();
-    let urdf = repo_path("urdf/fire_manipulator.urdf");
-    let slip = repo_path("urdf/fire_manipulator.slip.toml");
-    let changed = text
+    let changed = with_absolute_robot_paths(&text)
         .replace("class = \"A\"", &format!("class = \"{class}\""))
         .replace("rating = 20", &format!("rating = {rating}"))
         .replace("charge_kg = 6.0", &format!("charge_kg = {:?}", ex.0))
         .replace(
             "discharge_time_s = 15.0",
             &format!("discharge_time_s = {:?}", ex.1),
-        )
-        .replace(
-            "\"../urdf/fire_manipulator.urdf\"",
-            &format!("{:?}", s(&urdf)),
-        )
-        .replace(
-            "\"../urdf/fire_manipulator.slip.toml\"",
-            &format!("{:?}", s(&slip)),
         );
     let file = dir.join(format!("{rating}{class}_{}kg.toml", ex.0));
     std::fs::write(&file, changed).unwrap();

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{firetwin, json, ok, repo_path, s};
+use common::{firetwin, json, ok, repo_path, s, with_absolute_robot_paths};
 use firetwin::fire::{FireClass, RatingSource};
 use firetwin::rate::{
     rating_text, rule_verdict, ClassRating, Inversion, RungRow, RungSummary, RungVerdict,
@@ -36,19 +36,9 @@ fn rate_trials(args: &[&str]) -> std::process::Output {
 /// files named absolutely: what a user does to run one fire of the ladder.
 fn single_fire_scenario(dir: &Path, class: &str, rating: u32) -> PathBuf {
     let text = std::fs::read_to_string(repo_path(SCENARIO)).unwrap();
-    let urdf = repo_path("urdf/fire_manipulator.urdf");
-    let slip = repo_path("urdf/fire_manipulator.slip.toml");
-    let changed = text
+    let changed = with_absolute_robot_paths(&text)
         .replace("class = \"A\"", &format!("class = \"{class}\""))
-        .replace("rating = 20", &format!("rating = {rating}"))
-        .replace(
-            "\"../urdf/fire_manipulator.urdf\"",
-            &format!("{:?}", s(&urdf)),
-        )
-        .replace(
-            "\"../urdf/fire_manipulator.slip.toml\"",
-            &format!("{:?}", s(&slip)),
-        );
+        .replace("rating = 20", &format!("rating = {rating}"));
     assert_ne!(changed, text);
     let file = dir.join(format!("{rating}{class}.toml"));
     std::fs::write(&file, changed).unwrap();
@@ -298,17 +288,7 @@ fn bad_input_exits_2_names_the_file_and_field_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ladder.json");
     let text = std::fs::read_to_string(repo_path(SCENARIO)).unwrap();
-    let urdf = repo_path("urdf/fire_manipulator.urdf");
-    let slip = repo_path("urdf/fire_manipulator.slip.toml");
-    let absolute = text
-        .replace(
-            "\"../urdf/fire_manipulator.urdf\"",
-            &format!("{:?}", s(&urdf)),
-        )
-        .replace(
-            "\"../urdf/fire_manipulator.slip.toml\"",
-            &format!("{:?}", s(&slip)),
-        );
+    let absolute = with_absolute_robot_paths(&text);
     let cases = [
         (
             "unknown_field.toml",

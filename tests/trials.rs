@@ -6,24 +6,13 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{firetwin, json, ok, repo_path, s};
+use common::{firetwin, json, ok, repo_path, s, with_absolute_robot_paths};
 
 /// `scenarios/class_20a.toml` with its seed set and `extra` appended, its robot files named
 /// absolutely, in `dir`.
 fn scenario(dir: &Path, name: &str, seed: u64, extra: &str) -> PathBuf {
     let text = std::fs::read_to_string(repo_path("scenarios/class_20a.toml")).unwrap();
-    let urdf = repo_path("urdf/fire_manipulator.urdf");
-    let slip = repo_path("urdf/fire_manipulator.slip.toml");
-    let changed = text
-        .replace("seed = 20", &format!("seed = {seed}"))
-        .replace(
-            "\"../urdf/fire_manipulator.urdf\"",
-            &format!("{:?}", s(&urdf)),
-        )
-        .replace(
-            "\"../urdf/fire_manipulator.slip.toml\"",
-            &format!("{:?}", s(&slip)),
-        );
+    let changed = with_absolute_robot_paths(&text).replace("seed = 20", &format!("seed = {seed}"));
     assert!(changed.contains(&format!("seed = {seed}\n")));
     let file = dir.join(name);
     std::fs::write(&file, format!("{changed}\n{extra}")).unwrap();

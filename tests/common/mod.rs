@@ -81,3 +81,18 @@ pub fn json(file: &Path) -> serde_json::Value {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// A shipped scenario's text with its robot files (`"../urdf/…"`) named absolutely, so that a
+/// copy written elsewhere finds them.
+pub fn with_absolute_robot_paths(text: &str) -> String {
+    let urdf = repo_path("urdf/fire_manipulator.urdf");
+    let slip = repo_path("urdf/fire_manipulator.slip.toml");
+    text.replace(
+        "\"../urdf/fire_manipulator.urdf\"",
+        &format!("{:?}", s(&urdf)),
+    )
+    .replace(
+        "\"../urdf/fire_manipulator.slip.toml\"",
+        &format!("{:?}", s(&slip)),
+    )
+}
