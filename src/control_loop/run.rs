@@ -330,13 +330,7 @@ impl Controllers {
         let nozzle_ref = aref.nozzle_target.unwrap_or_else(|| {
             ChassisMotion::from(cref).to_world(&self.base, &model.fk(&aref.joint.q))
         });
-        let actual = ChassisMotion {
-            x: c.x,
-            y: c.y,
-            phi: c.phi,
-            ..Default::default()
-        };
-        let nozzle = actual.to_world(&self.base, &model.fk(&sensed.q));
+        let nozzle = self.nozzle_at(sensed);
         let arr4 = |v: &Vector4<f64>| [v[0], v[1], v[2], v[3]];
         let arr3 = |v: &Vector3<f64>| [v[0], v[1], v[2]];
         // The command always runs, so that every logged torque is one the plant applied.
@@ -348,8 +342,7 @@ impl Controllers {
             chassis_ref: [cref.x, cref.y, cref.phi, cref.v, cref.w],
             chassis: [c.x, c.y, c.phi, c.v, c.w],
             e: chassis_out.e,
-            sideslip: (sensed.v_lateral / c.v.max(crate::control::slip::SIDESLIP_MIN_SPEED_MPS))
-                .atan(),
+            sideslip: sideslip_of(sensed),
             sideslip_model: course.phi - c.phi,
             s_chassis: chassis_out.s,
             chassis_accel: chassis_out.accel,
@@ -360,7 +353,7 @@ impl Controllers {
             tau_cmd: arr4(&arm_out.tau),
             tau: arr4(&applied),
             nozzle_ref: arr3(&nozzle_ref),
-            nozzle: arr3(&nozzle),
+            nozzle,
         })
     }
 }
@@ -376,18 +369,29 @@ impl Controllers {
         let (e, _) = self.chassis_smc.errors(&course, cref);
         sample.e = e;
         sample.chassis = [c.x, c.y, c.phi, c.v, c.w];
-        sample.sideslip =
-            (truth.v_lateral / c.v.max(crate::control::slip::SIDESLIP_MIN_SPEED_MPS)).atan();
+        sample.sideslip = sideslip_of(truth);
         sample.q = [truth.q[0], truth.q[1], truth.q[2], truth.q[3]];
-        let actual = ChassisMotion {
+        sample.nozzle = self.nozzle_at(truth);
+    }
+
+    /// The nozzle in the world for the chassis and joints of a reading.
+    fn nozzle_at(&self, s: &Sensed) -> [f64; 3] {
+        let c = s.chassis;
+        let chassis = ChassisMotion {
             x: c.x,
             y: c.y,
             phi: c.phi,
             ..Default::default()
         };
-        let nozzle = actual.to_world(&self.base, &self.model.fk(&truth.q));
-        sample.nozzle = [nozzle[0], nozzle[1], nozzle[2]];
+        let p = chassis.to_world(&self.base, &self.model.fk(&s.q));
+        [p[0], p[1], p[2]]
     }
+}
+
+/// The chassis' sideslip angle in a reading (its sideways over its forward speed).
+fn sideslip_of(s: &Sensed) -> f64 {
+    use crate::control::slip::SIDESLIP_MIN_SPEED_MPS;
+    (s.v_lateral / s.chassis.v.max(SIDESLIP_MIN_SPEED_MPS)).atan()
 }
 
 /// Runs `plan` on any plant, from its current state to the end of the plan.
