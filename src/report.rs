@@ -293,6 +293,25 @@ pub struct Agent {
     pub lost_structure_kg: f64,
     pub lost_range_kg: f64,
     pub decayed_kg: f64,
+    /// Where every kilogram discharged was at the end of the mission, before the hold; the
+    /// parts sum to `fate.discharged_kg`.
+    pub fate: crate::fire::AgentFate,
+    /// Share of the burning area whose flame the agent knocked down before the charge ran
+    /// out or the mission ended (0..1).
+    pub coverage: f64,
+    /// The powder, for a powder extinguisher: what it is, its file, and whether this
+    /// extinguisher is the one it was calibrated on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub powder: Option<PowderReport>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PowderReport {
+    pub name: String,
+    pub file: String,
+    /// "calibrated on 6 kg / 15 s 27A 183B", "predicted (powder calibrated on …)" or
+    /// "uncalibrated powder".
+    pub standing: String,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -444,6 +463,16 @@ impl Report {
                 lost_structure_kg: ledger.lost_structure_kg,
                 lost_range_kg: ledger.lost_range_kg,
                 decayed_kg: ledger.decayed_kg,
+                fate: o.fate,
+                coverage: o.coverage,
+                powder: mission.powder.as_ref().map(|p| PowderReport {
+                    name: p.powder.name.clone(),
+                    file: p.source.clone(),
+                    standing: p
+                        .powder
+                        .standing(s.fire.class, charge, s.extinguisher.discharge_time_s.get())
+                        .to_string(),
+                }),
             },
             flames: Flames {
                 initial: o.flames_initial,
@@ -685,6 +714,27 @@ impl Report {
             "agent: {:.3} of {:.3} kg {} used ({:.3} kg on the fire, {:.3} kg lost), valve open {:.3} s",
             g.used_kg, g.charge_kg, g.kind, g.on_fire_kg, g.lost_kg, t.valve_open
         );
+        let fate = &g.fate;
+        let on_fuel = if self.fire.ends_with('B') {
+            "on the liquid"
+        } else {
+            "on the crib"
+        };
+        let _ = writeln!(
+            out,
+            "agent fate at the end: {:.3} kg reached the flames, {:.3} {on_fuel}, {:.3} on the structure, {:.3} beside, {:.3} out of range, {:.3} decayed, {:.3} airborne; coverage {:.1} % of the burning area knocked down",
+            fate.reached_flames_kg,
+            fate.on_fuel_kg,
+            fate.structure_kg,
+            fate.beside_kg,
+            fate.out_of_range_kg,
+            fate.decayed_kg,
+            fate.airborne_kg,
+            100.0 * g.coverage
+        );
+        if let Some(p) = &g.powder {
+            let _ = writeln!(out, "powder: {} ({}), {}", p.name, p.file, p.standing);
+        }
         let f = &self.flames;
         let _ = writeln!(
             out,

@@ -350,3 +350,50 @@ fn burning_clusters_group_connected_cells() {
     assert_eq!(clusters.len(), 2);
     assert!(clusters.iter().any(|k| k.cells.len() == 3));
 }
+
+/// The agent's fate: a spray raises a cloud that is airborne for `CLOUD_AIRBORNE_S` and then
+/// settles; powder landing on a burning cell is booked as reaching the flames, on an out cell
+/// as lying on the fuel; every part sums to the discharge, and coverage counts the cells
+/// whose flame the agent knocked down.
+#[test]
+fn the_fate_of_the_agent_sums_to_the_discharge_and_coverage_counts_knockdowns() {
+    let fire = TestFire::new(FireClass::B, 34).unwrap();
+    let mut f = FireField::with_agent(&fire, AgentKind::Powder).unwrap();
+    let nozzle = Point3::new(0.0, -1.6, 0.6);
+    let spray = Spray::aimed_at(nozzle, Point3::new(0.0, 0.0, 0.0), 0.26, 5.0, 0.4);
+    let dt = 1e-3;
+    for _ in 0..100 {
+        f.deposit(&fire, &spray, dt).unwrap();
+        f.step(&fire, dt).unwrap();
+    }
+    // 0.1 s of spraying: every cloud raised is still in the air.
+    let fate = f.fate();
+    assert!(fate.airborne_kg > 0.0, "{fate:?}");
+    assert!(fate.residual_kg().abs() < 1e-12, "{fate:?}");
+    assert!(f.conservation_residual_kg().abs() < 1e-12);
+    for _ in 0..2000 {
+        f.deposit(&fire, &spray, dt).unwrap();
+        f.step(&fire, dt).unwrap();
+    }
+    for _ in 0..400 {
+        f.step(&fire, dt).unwrap();
+    }
+    let fate = f.fate();
+    assert_eq!(
+        fate.airborne_kg, 0.0,
+        "every cloud has settled 0.3 s after the spray"
+    );
+    assert!((fate.discharged_kg - 0.4 * 2.1).abs() < 1e-9);
+    assert!(fate.residual_kg().abs() < 1e-9, "{fate:?}");
+    assert!(
+        fate.reached_flames_kg > 0.0 && fate.on_fuel_kg > 0.0,
+        "{fate:?}"
+    );
+    let coverage = f.coverage();
+    assert!(coverage > 0.0 && coverage < 1.0, "{coverage}");
+    let out_share = f.out_count() as f64 / fire.cell_count() as f64;
+    assert!(
+        coverage + 1e-9 >= out_share * 0.5,
+        "cells out were knocked down: {coverage} vs {out_share}"
+    );
+}

@@ -110,8 +110,12 @@ fn conservation_over_a_moving_spray_run() {
         let l = f.ledger();
         // Independent sum over the cells' public state.
         let on_cells: f64 = (0..fire.cell_count()).map(|i| f.cell(i).agent_kg).sum();
-        let total =
-            on_cells + l.lost_ground_kg + l.lost_structure_kg + l.lost_range_kg + l.decayed_kg;
+        let total = on_cells
+            + l.lost_ground_kg
+            + l.lost_structure_kg
+            + l.lost_range_kg
+            + l.decayed_kg
+            + f.airborne_kg();
         let rel = (total - l.discharged_kg).abs() / l.discharged_kg;
         assert!(rel < 1e-9, "{}: relative imbalance {rel:e}", fire.label());
         assert!(
@@ -458,7 +462,12 @@ proptest::proptest! {
 #[test]
 fn the_powder_cloud_spreads_round_the_edge_within_three_sigma() {
     let fire = TestFire::new(FireClass::A, 20).unwrap();
-    let effect = AgentEffect::defaults(AgentKind::Powder, FireClass::A);
+    // No loss on the cells, so that one step lets the cloud settle without changing a gram.
+    let effect = AgentEffect {
+        consumption_per_s: 0.0,
+        decay_per_s: 0.0,
+        ..AgentEffect::defaults(AgentKind::Powder, FireClass::A)
+    };
     assert!(effect.cloud_fraction > 0.0);
     let sigma = effect.cloud_radius_m;
     let mut model = FireModel::for_class(FireClass::A);
@@ -472,6 +481,11 @@ fn the_powder_cloud_spreads_round_the_edge_within_three_sigma() {
         jet_only.deposit(&fire, &spray, 1e-3).unwrap();
         f.deposit(&fire, &spray, 1e-3).unwrap();
     }
+    // The cloud is airborne for CLOUD_AIRBORNE_S, then settles.
+    assert!(f.airborne_kg() > 0.0);
+    f.step(&fire, firetwin::fire::CLOUD_AIRBORNE_S + 0.01)
+        .unwrap();
+    assert_eq!(f.airborne_kg(), 0.0);
     let struck: Vec<usize> = (0..fire.cell_count())
         .filter(|&i| jet_only.cell(i).agent_kg > 0.0)
         .collect();

@@ -59,12 +59,52 @@ pub struct AgentLedger {
     pub lost_range_kg: f64,
     /// Was on a cell and decayed there (consumed by flames, evaporated, drained, dried).
     pub decayed_kg: f64,
+    /// Agent that landed on a cell while it burned: into its flame zone, where powder acts.
+    pub reached_flames_kg: f64,
+    /// The part of `decayed_kg` that had landed on a cell that was out (a residue).
+    pub residue_decayed_kg: f64,
 }
 
 impl AgentLedger {
     /// All agent that never reached a cell (kg).
     pub fn lost_kg(&self) -> f64 {
         self.lost_ground_kg + self.lost_structure_kg + self.lost_range_kg
+    }
+}
+
+/// Where every kilogram discharged is at one moment (kg); the parts sum to `discharged_kg`
+/// to round-off ([`AgentFate::residual_kg`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct AgentFate {
+    pub discharged_kg: f64,
+    /// Landed on a cell while it burned, into its flame zone (whatever became of it there).
+    pub reached_flames_kg: f64,
+    /// Landed on a cell that was out and lies there still: on the liquid (class B), on the
+    /// crib (class A).
+    pub on_fuel_kg: f64,
+    /// Landed on a part that does not burn: the tray's rim, the crib's stand and underside.
+    pub structure_kg: f64,
+    /// Landed on the ground beside the fire, or carried there by the wind.
+    pub beside_kg: f64,
+    /// Hit nothing within the spray's range.
+    pub out_of_range_kg: f64,
+    /// Landed on a cell that was out and went from it (blown off, drained, sunk, dried).
+    pub decayed_kg: f64,
+    /// Raised as a cloud and not settled yet.
+    pub airborne_kg: f64,
+}
+
+impl AgentFate {
+    /// `discharged − Σ parts` (kg): zero up to round-off.
+    pub fn residual_kg(&self) -> f64 {
+        self.discharged_kg
+            - (self.reached_flames_kg
+                + self.on_fuel_kg
+                + self.structure_kg
+                + self.beside_kg
+                + self.out_of_range_kg
+                + self.decayed_kg
+                + self.airborne_kg)
     }
 }
 
@@ -123,6 +163,13 @@ pub struct FireField {
     transitions: Vec<(u32, bool)>,
     /// Where the cloud from a strike on cell i settles: (cell, share), shares summing to 1.
     cloud: Vec<Vec<(u32, f64)>>,
+    /// The part of each cell's agent that landed while the cell was out (kg).
+    residue_kg: Vec<f64>,
+    /// Clouds in the air: (field time it settles, the cell struck, kg), oldest first.
+    airborne: std::collections::VecDeque<(f64, u32, f64)>,
+    /// Cells that have burned, and cells whose flame agent has knocked down.
+    burned: Vec<bool>,
+    knocked: Vec<bool>,
 }
 
 /// How long the powder cloud raised by a strike stays airborne before it settles (s): the
@@ -232,6 +279,10 @@ impl FireField {
             reignitions: 0,
             transitions: Vec::new(),
             cloud,
+            residue_kg: vec![0.0; n],
+            airborne: std::collections::VecDeque::new(),
+            burned: vec![false; n],
+            knocked: vec![false; n],
             model,
         })
     }
@@ -424,10 +475,50 @@ impl FireField {
         self.agent_kg.iter().sum()
     }
 
-    /// `discharged − (on cells + lost + decayed)` (kg): zero up to round-off.
+    /// `discharged − (on cells + lost + decayed + airborne)` (kg): zero up to round-off.
     pub fn conservation_residual_kg(&self) -> f64 {
         let l = &self.ledger;
-        l.discharged_kg - (self.agent_on_cells_kg() + l.lost_kg() + l.decayed_kg)
+        l.discharged_kg
+            - (self.agent_on_cells_kg() + l.lost_kg() + l.decayed_kg + self.airborne_kg())
+    }
+
+    /// Agent raised as a cloud that has not settled yet (kg).
+    pub fn airborne_kg(&self) -> f64 {
+        self.airborne.iter().map(|a| a.2).sum()
+    }
+
+    /// Where every kilogram discharged is now.
+    pub fn fate(&self) -> AgentFate {
+        let l = &self.ledger;
+        AgentFate {
+            discharged_kg: l.discharged_kg,
+            reached_flames_kg: l.reached_flames_kg,
+            on_fuel_kg: self.residue_kg.iter().sum(),
+            structure_kg: l.lost_structure_kg,
+            beside_kg: l.lost_ground_kg,
+            out_of_range_kg: l.lost_range_kg,
+            decayed_kg: l.residue_decayed_kg,
+            airborne_kg: self.airborne_kg(),
+        }
+    }
+
+    /// Share of the area that has burned whose flame the agent has knocked down at least once
+    /// (0..1; 0 before anything burned).
+    pub fn coverage(&self) -> f64 {
+        let (mut burned, mut knocked) = (0.0, 0.0);
+        for i in 0..self.n_cells {
+            if self.burned[i] {
+                burned += self.area_m2[i];
+                if self.knocked[i] {
+                    knocked += self.area_m2[i];
+                }
+            }
+        }
+        if burned > 0.0 {
+            knocked / burned
+        } else {
+            0.0
+        }
     }
 
     /// Lights cell `i` at full intensity (for scenarios with a few flames, and tests).
@@ -484,25 +575,49 @@ impl FireField {
             self.wake(i);
         }
         self.agent_kg[i] += kg;
+        if self.phase[i].is_burning() {
+            self.ledger.reached_flames_kg += kg;
+        } else {
+            self.residue_kg[i] += kg;
+        }
     }
 
     /// Books `kg` of agent striking cell `i`: the cloud share spread over the cells around
     /// it, the rest on the cell itself.
+    /// Books `kg` of agent striking cell `i`: the cloud share raised into the air, to settle
+    /// over the cells around it [`CLOUD_AIRBORNE_S`] later, the rest on the cell itself.
     pub(crate) fn strike(&mut self, i: usize, kg: f64) {
         let dispersed = kg * self.effect.cloud_fraction;
         if dispersed > 0.0 {
+            let at = self.time_s + CLOUD_AIRBORNE_S;
+            match self.airborne.back_mut() {
+                // Strikes on one cell within a step settle together.
+                Some(last) if last.1 == i as u32 && last.0 == at => last.2 += dispersed,
+                _ => self.airborne.push_back((at, i as u32, dispersed)),
+            }
+        }
+        self.add_agent(i, kg - dispersed);
+    }
+
+    /// Settles the clouds whose time has come (by the end of a step ending at `time_s`).
+    fn settle_clouds(&mut self) {
+        while let Some(&(at, i, kg)) = self.airborne.front() {
+            if at > self.time_s + 1e-12 {
+                break;
+            }
+            self.airborne.pop_front();
             // Taken out while it is read, so that the loop borrows no `self`.
             let cloud = std::mem::take(&mut self.cloud);
-            if cloud[i].is_empty() {
+            let row = &cloud[i as usize];
+            if row.is_empty() {
                 // Carried by the wind beyond every cell of the fire.
-                self.ledger.lost_ground_kg += dispersed;
+                self.ledger.lost_ground_kg += kg;
             }
-            for &(j, share) in &cloud[i] {
-                self.add_agent(j as usize, dispersed * share);
+            for &(j, share) in row {
+                self.add_agent(j as usize, kg * share);
             }
             self.cloud = cloud;
         }
-        self.add_agent(i, kg - dispersed);
     }
 
     /// The powder cloud carried by a wind of `wind_mps` (world, m/s) for
@@ -541,6 +656,7 @@ impl FireField {
         let m = &self.model;
         let rho = self.agent_kg[i] / self.area_m2[i];
         self.phase[i] = CellPhase::Burning;
+        self.burned[i] = true;
         self.fuel[i] = fuel;
         self.intensity[i] = fuel * (1.0 - rho / self.effect.extinguish_kg_m2).max(0.0);
         let flame = m.ambient_k + self.intensity[i] * (m.flame_temp_k - m.ambient_k);
@@ -581,6 +697,11 @@ impl FireField {
             rem = 0.0;
         }
         self.ledger.decayed_kg += m - rem;
+        // Both parts of the cell's agent go in proportion.
+        let residue = self.residue_kg[i];
+        let kept = if m > 0.0 { rem / m } else { 0.0 };
+        self.residue_kg[i] = residue * kept;
+        self.ledger.residue_decayed_kg += residue - residue * kept;
         self.agent_kg[i] = rem;
     }
 
@@ -594,6 +715,7 @@ impl FireField {
             return Ok(());
         }
         self.time_s += dt;
+        self.settle_clouds();
         if !self.active_sorted {
             self.active.sort_unstable();
             self.active_sorted = true;
@@ -616,6 +738,7 @@ impl FireField {
                     let rho = self.agent_kg[i] / area;
                     if rho >= eff.extinguish_kg_m2 {
                         self.set_out(i);
+                        self.knocked[i] = true;
                         self.extinctions += 1;
                         self.transitions.push((iu, false));
                     } else {
@@ -719,7 +842,7 @@ impl FireField {
             });
         }
         while self.time_s < end - 1e-12 {
-            if self.active.is_empty() {
+            if self.active.is_empty() && self.airborne.is_empty() {
                 self.time_s = end;
                 break;
             }

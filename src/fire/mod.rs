@@ -117,6 +117,7 @@ mod field;
 mod footprint;
 mod library;
 mod model;
+mod powder;
 mod scene;
 mod spray;
 
@@ -125,13 +126,20 @@ pub use camera::{
     detect_flames, detect_flames_in_frames, look_interval_s, CameraConfig, Connectivity, Flame,
     HotSpotOptions, PixelWindow, RayTrace, ThermalCamera, ThermalImage,
 };
-pub use field::{AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome};
+pub use field::{
+    AgentFate, AgentLedger, CellPhase, CellView, FireField, FlameCluster, HoldOutcome,
+    CLOUD_AIRBORNE_S,
+};
 pub use footprint::Footprint;
 pub use library::{
     rating_source, valid_ratings, CribGeometry, Part, PartKind, RatingSource, Stick, SurfaceKind,
     TrayGeometry, CLASS_A_RATINGS, CLASS_B_RATINGS,
 };
 pub use model::{FireModel, FireModelPatch, CLASS_A_CALIBRATION, CLASS_B_CALIBRATION, HOLD_S};
+pub use powder::{
+    Calibration, FittedParameter, Powder, PowderCloud, PowderError, PowderOnClass, Standing,
+    KNOCKDOWN_BOUNDS_KG_M2, SHIPPED_ABC, SHIPPED_ABC_PATH,
+};
 pub use scene::{BurningSurface, Cell, HitTarget, RayHit, TestFire, DEFAULT_CELL_SIZE_M};
 pub use spray::{DepositReport, Spray};
 

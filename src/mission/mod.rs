@@ -71,6 +71,8 @@ pub struct Mission {
     pub fire: TestFire,
     pub fire_model: FireModel,
     pub agent_effect: AgentEffect,
+    /// The powder and its file, for `agent = "powder"`.
+    pub powder: Option<crate::scenario::PowderInUse>,
     /// Stage I: a lap around a crib, or sweeps over a tray from a station beside it.
     pub stage1: AttackPlan,
     /// The spray from the top at K5 after a lap; none after a tray's sweeps (they cover the
@@ -142,6 +144,7 @@ impl Mission {
             draw,
             fire_model,
             agent_effect,
+            powder,
             run_config,
             physics_run_config,
         } = scenario.into_parts();
@@ -198,6 +201,7 @@ impl Mission {
             fire,
             fire_model,
             agent_effect,
+            powder,
             stage1,
             top_spray,
             run_config,

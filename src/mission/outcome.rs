@@ -52,6 +52,11 @@ pub struct Outcome {
     pub steps: u64,
     pub sim_s: f64,
     pub ledger: crate::fire::AgentLedger,
+    /// Where the agent was at the end of the mission (before the hold).
+    pub fate: crate::fire::AgentFate,
+    /// Share of the burning area whose flame the agent knocked down before the charge ran
+    /// out (or the mission ended).
+    pub coverage: f64,
     pub samples: Vec<Sample>,
 }
 

@@ -495,6 +495,8 @@ impl<'a, P: Plant> Runner<'a, P> {
             .burning_clusters(&m.fire)
             .expect("the field is the mission's own fire's")
             .len();
+        let fate = self.field.fate();
+        let coverage = self.field.coverage();
         // The hold: EN 3's 3 minutes for class A unless the scenario shortens it.
         let model_hold = self.field.model().hold_s;
         let hold_s = m.scenario.time.hold_s.unwrap_or(model_hold);
@@ -537,6 +539,8 @@ impl<'a, P: Plant> Runner<'a, P> {
             steps: self.steps,
             sim_s: t_end,
             ledger: self.field.ledger(),
+            fate,
+            coverage,
             samples: self.samples,
         }
     }

@@ -20,7 +20,7 @@ pub mod variation;
 
 pub use faults::Faults;
 pub use record::RecordRates;
-pub use validate::{ValidParts, ValidScenario};
+pub use validate::{PowderInUse, ValidParts, ValidScenario};
 pub use variation::{Draw, Source, Variation};
 
 /// A number that is finite and > 0: made only by reading a scenario or by [`Positive::new`],
@@ -85,6 +85,13 @@ pub struct Extinguisher {
     pub valve_delay_s: NonNegative,
     #[serde(default)]
     pub valve: ValveMode,
+    /// The powder file (relative to the scenario) for `agent = "powder"`; absent: the shipped
+    /// ABC powder (`powders/abc.toml`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub powder: Option<toml::Spanned<PathBuf>>,
+    /// The powder itself when a program sets it in place of the file (`firetwin calibrate`).
+    #[serde(skip)]
+    pub powder_given: Option<crate::fire::Powder>,
 }
 
 /// When the nozzle's valve is open.
@@ -538,11 +545,12 @@ impl Scenario {
 }
 
 /// `[plant]` keys that the mission sets itself, and where each comes from.
-pub const MISSION_SETS_IN_PLANT: [(&str, &str); 5] = [
+pub const MISSION_SETS_IN_PLANT: [(&str, &str); 6] = [
     ("control_period_s", "`time.control_period_s`"),
     ("seed", "the scenario's `seed`"),
     ("gravity_mps2", "the scenario's `gravity_mps2`"),
     ("payload_kg", "`robot.payload_kg`"),
+    ("extinguisher_mass_change_kg", "`extinguisher.charge_kg`"),
     ("obstacles", "the test fire's solid parts (`[fire]`)"),
 ];
 
@@ -654,7 +662,7 @@ fn named_keys(message: &str) -> Vec<String> {
 }
 
 /// A path from a scenario, relative to the scenario file's folder unless absolute.
-fn resolve(scenario_file: &Path, given: &Path) -> PathBuf {
+pub(crate) fn resolve(scenario_file: &Path, given: &Path) -> PathBuf {
     if given.is_absolute() {
         given.to_path_buf()
     } else {

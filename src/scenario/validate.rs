@@ -40,8 +40,17 @@ pub struct ValidScenario {
     draw: super::Draw,
     fire_model: FireModel,
     agent_effect: AgentEffect,
+    powder: Option<PowderInUse>,
     run_config: LoopConfig,
     physics_run_config: LoopConfig,
+}
+
+/// The powder a scenario uses, and where it was read from.
+#[derive(Debug, Clone)]
+pub struct PowderInUse {
+    pub powder: crate::fire::Powder,
+    /// The file as the scenario names it, or the shipped powder's path.
+    pub source: String,
 }
 
 /// The parts of a [`ValidScenario`], for the mission that runs it.
@@ -55,6 +64,8 @@ pub struct ValidParts {
     pub fire_model: FireModel,
     /// The agent's effect on this fire class with `[agent]` applied.
     pub agent_effect: AgentEffect,
+    /// The powder, for `agent = "powder"`.
+    pub powder: Option<PowderInUse>,
     /// The control loop on the model-only plant.
     pub run_config: LoopConfig,
     /// The same for the Rapier plant (its chassis gains, the slip model, the twist loop).
@@ -77,6 +88,7 @@ impl ValidScenario {
             draw: self.draw,
             fire_model: self.fire_model,
             agent_effect: self.agent_effect,
+            powder: self.powder,
             run_config: self.run_config,
             physics_run_config: self.physics_run_config,
         }
@@ -164,9 +176,17 @@ impl Scenario {
         };
         let mut fire_model =
             FireModel::resolve(class, &scenario.fire.model).map_err(fire_err("fire.model"))?;
-        let mut agent_effect =
-            AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
-                .map_err(fire_err("agent"))?;
+        let powder = scenario.powder(file)?;
+        let mut agent_effect = match &powder {
+            // `[agent]` overrides the powder's values for this scenario.
+            Some(p) => {
+                let effect = scenario.agent.apply(&p.powder.effect(class));
+                effect.validate().map_err(fire_err("agent"))?;
+                effect
+            }
+            None => AgentEffect::resolve(scenario.extinguisher.agent, class, &scenario.agent)
+                .map_err(fire_err("agent"))?,
+        };
         // This run's draw of `[variation]`, applied before the values it changes are checked
         // (each drawn value lies in its range by construction).
         let variation = &scenario.variation;
@@ -383,8 +403,52 @@ impl Scenario {
             draw,
             fire_model,
             agent_effect,
+            powder,
             run_config,
             physics_run_config,
         })
+    }
+
+    /// The powder of a powder scenario: the one a program gave, the file the scenario names
+    /// (relative to `file`), or the shipped ABC powder. A powder file on another agent is an
+    /// error.
+    fn powder(&self, file: &Path) -> Result<Option<PowderInUse>, ScenarioError> {
+        let ext = &self.extinguisher;
+        if ext.agent != crate::fire::AgentKind::Powder {
+            if ext.powder.is_some() {
+                return Err(invalid(
+                    file,
+                    format!(
+                        "extinguisher.powder: names a powder file, but the agent is \"{}\"",
+                        ext.agent
+                    ),
+                ));
+            }
+            return Ok(None);
+        }
+        if let Some(given) = &ext.powder_given {
+            return Ok(Some(PowderInUse {
+                powder: given.clone(),
+                source: ext.powder.as_ref().map_or_else(
+                    || crate::fire::SHIPPED_ABC_PATH.to_string(),
+                    |p| p.get_ref().display().to_string(),
+                ),
+            }));
+        }
+        match &ext.powder {
+            None => Ok(Some(PowderInUse {
+                powder: crate::fire::Powder::shipped(),
+                source: crate::fire::SHIPPED_ABC_PATH.to_string(),
+            })),
+            Some(given) => {
+                let path = super::resolve(file, given.get_ref());
+                let powder = crate::fire::Powder::load(&path)
+                    .map_err(|e| invalid(file, format!("extinguisher.powder: {e}")))?;
+                Ok(Some(PowderInUse {
+                    powder,
+                    source: given.get_ref().display().to_string(),
+                }))
+            }
+        }
     }
 }
