@@ -469,7 +469,7 @@ impl TrayPlan {
                 }
                 Err(_) => continue,
             };
-            let (sweeps, _) = time_sweeps(model, config, &candidate.shapes, 1.0);
+            let (sweeps, _) = time_sweeps(model, config, &candidate.shapes, 1.0, None);
             let duration = sweeps.last().map_or(0.0, |s| s.t_end);
             let fits = duration <= budget;
             if best.as_ref().is_none_or(|(t, _)| duration < *t) {
@@ -496,8 +496,14 @@ impl TrayPlan {
         } = chosen;
         let s_station = station.s;
 
+        let areas: Vec<f64> = shapes
+            .iter()
+            .map(|sh| band_area(sh.band, d, r_in))
+            .collect();
         let at = |scale: f64| -> Result<TrayPlan, PlanError> {
-            let (sweeps, turns) = time_sweeps(model, config, &shapes, scale);
+            let (fastest, turns) = time_sweeps(model, config, &shapes, scale, None);
+            let dwell = equal_dose_dwell(&fastest, &turns, &areas, budget);
+            let (sweeps, turns) = time_sweeps(model, config, &shapes, scale, Some(&dwell));
             let t_end = sweeps.last().map_or(0.0, |s| s.t_end);
             let landmark = |name: &str, t: f64| Landmark {
                 name: name.into(),
@@ -803,13 +809,57 @@ fn design_sweeps(model: &RobotModel, s: &SweepInputs) -> Result<Vec<SweepShape>,
     Ok(out)
 }
 
+/// The tray's area inside a radial band [ρ0, ρ1] around the turret, `d` from the tray's
+/// centre (m²): ∫ 2ρ·α(ρ) dρ with α the chord's half-angle.
+fn band_area(band: [f64; 2], d: f64, r: f64) -> f64 {
+    const STEPS: usize = 64;
+    let h = (band[1] - band[0]).max(0.0) / STEPS as f64;
+    (0..STEPS)
+        .map(|k| {
+            let rho = band[0] + (k as f64 + 0.5) * h;
+            2.0 * rho * chord_half_angle(rho, d, r) * h
+        })
+        .sum()
+}
+
+/// How long each sweep lasts so that every band takes the same dose per square metre, as far
+/// as the time before Stage II allows: a sweep runs no faster than its fastest timing, and
+/// the far bands, whose footprints are larger and move faster, are swept more slowly. An
+/// operator dwells on the far part of a pool the same way. Returns each sweep's duration (s);
+/// the fastest timings when even those leave no time to spare.
+fn equal_dose_dwell(fastest: &[Sweep], turns: &[Quintic], areas: &[f64], budget: f64) -> Vec<f64> {
+    let min: Vec<f64> = fastest.iter().map(|s| s.t_end - s.t_start).collect();
+    let turning: f64 = turns.iter().map(|q| q.duration).sum();
+    let available = budget - turning;
+    let at = |c: f64| -> Vec<f64> { min.iter().zip(areas).map(|(&m, &a)| m.max(c * a)).collect() };
+    if available <= min.iter().sum::<f64>() {
+        return min;
+    }
+    // Σ max(min_k, c·A_k) rises with c: bisect c until the sweeps fill the time.
+    let (mut lo, mut hi) = (
+        0.0,
+        available / areas.iter().cloned().fold(f64::MIN_POSITIVE, f64::max),
+    );
+    for _ in 0..60 {
+        let c = 0.5 * (lo + hi);
+        if at(c).iter().sum::<f64>() > available {
+            hi = c;
+        } else {
+            lo = c;
+        }
+    }
+    at(lo)
+}
+
 /// Times the sweeps at `scale` of the scenario's nozzle speed (accelerations × scale²), with
-/// the moves between them.
+/// the moves between them; `dwell`, if given, slows each sweep to last that long (never
+/// faster than its fastest timing).
 fn time_sweeps(
     model: &RobotModel,
     config: &Stage1Config,
     shapes: &[SweepShape],
     scale: f64,
+    dwell: Option<&[f64]>,
 ) -> (Vec<Sweep>, Vec<Quintic>) {
     let v_n = config.pass.speed_mps * scale;
     let accel = SWEEP_ACCEL_MPS2 * scale * scale;
@@ -854,13 +904,32 @@ fn time_sweeps(
         let omega_max = (v_n / r).min(qd_max[0]);
         let alpha = accel / r;
         // Two sin² ramps to ω cover 2ω²/α; a short sweep never reaches ω_max.
-        let omega = omega_max.min((0.5 * alpha * travel).sqrt()).max(1e-9);
-        let profile = SpeedProfile::new(
-            omega,
-            alpha,
-            (travel - 2.0 * omega * omega / alpha).max(0.0),
-            true,
-        );
+        let fastest = omega_max.min((0.5 * alpha * travel).sqrt()).max(1e-9);
+        let profile_at = |omega: f64| {
+            SpeedProfile::new(
+                omega,
+                alpha,
+                (travel - 2.0 * omega * omega / alpha).max(0.0),
+                true,
+            )
+        };
+        let mut omega = fastest;
+        if let Some(target) = dwell.and_then(|d| d.get(k)).copied() {
+            if travel > 0.0 && profile_at(fastest).duration() < target {
+                // The duration falls as ω rises up to the fastest: bisect for the target.
+                let (mut lo, mut hi) = (1e-6 * fastest, fastest);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if profile_at(mid).duration() > target {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                omega = hi;
+            }
+        }
+        let profile = profile_at(omega);
         let duration = if travel > 0.0 {
             profile.duration()
         } else {
