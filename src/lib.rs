@@ -52,6 +52,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod angle;
+pub mod calibrate;
 pub mod check;
 pub mod control;
 pub mod control_loop;

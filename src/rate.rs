@@ -453,6 +453,10 @@ pub struct Definition {
     pub seed: u64,
     /// Whether every source of `[variation]` was varied (else only the scenario's `vary`).
     pub vary_all: bool,
+    /// The powder and what its ratings are: "calibrated on 6 kg / 15 s 27A 183B" (fitted)
+    /// or "predicted (…)" for any other charge or discharge time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub powder: Option<String>,
 }
 
 /// The ladder's result: the definition, the ratings, one summary per rung and one row per
@@ -551,6 +555,9 @@ impl RateFile {
             d.trials,
             crate::trials::vary_text(d.vary_all)
         );
+        if let Some(p) = &d.powder {
+            let _ = writeln!(out, "powder: {p}");
+        }
         let _ = writeln!(
             out,
             "{:<5} {:<7} {:>6} {:<13} {:>8} {:>8} {:>7} {:>6}  reason",
@@ -636,6 +643,8 @@ pub struct Rate {
     base: Base,
     pub rungs: Vec<Rung>,
     pub definition: Definition,
+    /// Values set in every rung's scenario besides its fire (`firetwin calibrate`'s powder).
+    pub extra: Vec<(Vec<String>, toml_edit::Value)>,
 }
 
 impl Rate {
@@ -653,17 +662,35 @@ impl Rate {
         vary_all: bool,
     ) -> Result<Self, RateError> {
         let base = Base::load(scenario, plant)?;
-        if let Err(e) = Mission::prepare(scenario) {
-            if refused_whatever_the_fire(scenario, &rungs)? {
-                return Err(e.into());
+        let prepared = Mission::prepare(scenario);
+        let mut powder = None;
+        match prepared {
+            Err(e) => {
+                if refused_whatever_the_fire(scenario, &rungs)? {
+                    return Err(e.into());
+                }
+            }
+            Ok(m) => {
+                let ex = &m.scenario.extinguisher;
+                powder = m.powder.as_ref().map(|p| {
+                    let per_class: Vec<String> = classes_of(&rungs)
+                        .into_iter()
+                        .map(|class| {
+                            format!(
+                                "{class}: {}",
+                                p.powder.standing(
+                                    class,
+                                    ex.charge_kg.get(),
+                                    ex.discharge_time_s.get()
+                                )
+                            )
+                        })
+                        .collect();
+                    format!("{} ({}); {}", p.powder.name, p.source, per_class.join("; "))
+                });
             }
         }
-        let mut classes: Vec<FireClass> = Vec::new();
-        for r in &rungs {
-            if !classes.contains(&r.class) {
-                classes.push(r.class);
-            }
-        }
+        let classes = classes_of(&rungs);
         let ex = &base.scenario.extinguisher;
         let definition = Definition {
             firetwin: env!("CARGO_PKG_VERSION").to_string(),
@@ -677,11 +704,13 @@ impl Rate {
             trials,
             seed: base.scenario.seed,
             vary_all,
+            powder,
         };
         Ok(Self {
             base,
             rungs,
             definition,
+            extra: Vec::new(),
         })
     }
 
@@ -718,7 +747,9 @@ impl Rate {
                         toml_edit::Value::from(i64::from(rung.rating)),
                     ),
                 ];
-                let (seed, run) = run_trial(&self.base, dir, &fire, i, d.vary_all)?;
+                let mut values: Vec<(&[String], toml_edit::Value)> = fire.to_vec();
+                values.extend(self.extra.iter().map(|(k, v)| (k.as_slice(), v.clone())));
+                let (seed, run) = run_trial(&self.base, dir, &values, i, d.vary_all)?;
                 Ok(match run {
                     Ok(report) => RungRow::ran(rung, i + 1, seed, &report),
                     Err(reason) => RungRow::refused(rung, i + 1, seed, reason),
@@ -726,6 +757,17 @@ impl Rate {
             })?;
         Ok(RateFile::new(self.definition.clone(), rows))
     }
+}
+
+/// The fire classes of `rungs`, in the order they first appear.
+fn classes_of(rungs: &[Rung]) -> Vec<FireClass> {
+    let mut classes: Vec<FireClass> = Vec::new();
+    for r in rungs {
+        if !classes.contains(&r.class) {
+            classes.push(r.class);
+        }
+    }
+    classes
 }
 
 /// Whether `firetwin run` refuses the scenario whatever its fire: a parse error, a broken URDF

@@ -1,6 +1,7 @@
 //! Command-line commands. Exit codes: 0 ran (and passed), 1 the mission verdict is fail,
 //! 2 bad input or usage.
 
+mod calibrate;
 mod check;
 mod defaults;
 mod dynamics;
@@ -49,6 +50,9 @@ pub enum Command {
     Check(check::Args),
     /// The standard's rating ladder for the scenario's extinguisher ("27A 89B").
     Rate(rate::Args),
+    /// Fit the powder's knock-down doses so that the scenario's extinguisher earns one real
+    /// label ("27A 183B"), and write the powder file with the range that earns it.
+    Calibrate(calibrate::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
     IdentifySlip(identify::Args),
     /// The track force model and the Rapier plant against skid-steer theory (Wong).
@@ -74,6 +78,8 @@ pub enum CliError {
     Trials(#[from] firetwin::trials::TrialsError),
     #[error(transparent)]
     Optimize(#[from] firetwin::optimize::OptimizeError),
+    #[error(transparent)]
+    Calibrate(#[from] firetwin::calibrate::CalibrateError),
     #[error("{flag}: {problem}")]
     BadArgument { flag: &'static str, problem: String },
     #[error("cannot write to stdout: {0}")]
@@ -96,6 +102,7 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Optimize(args) => optimize::run(&args),
         Command::Check(args) => check::run(&args),
         Command::Rate(args) => rate::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
         Command::TrackTheory(args) => track_theory::run(&args).map(|()| ExitCode::SUCCESS),
     }

@@ -170,15 +170,31 @@ impl Base {
             Some(p) => std::fs::read(p).map_err(io_err(p))?,
             None => Vec::new(),
         };
-        let template = ScenarioTemplate::parse(&text)
+        let mut template = ScenarioTemplate::parse(&text)
             .map_err(|problem| SweepError::Usage(format!("{}: {problem}", scenario.display())))?;
+        // The powder file is an input of every mission too, named absolutely in the variants.
+        let mut powder_bytes = Vec::new();
+        if let Some(given) = &base.extinguisher.powder {
+            let p = crate::scenario::resolve(scenario, given.get_ref());
+            let abs = std::fs::canonicalize(&p).map_err(io_err(&p))?;
+            powder_bytes = std::fs::read(&abs).map_err(io_err(&abs))?;
+            template = template.with_powder(&abs).map_err(|problem| {
+                SweepError::Usage(format!("{}: {problem}", scenario.display()))
+            })?;
+        }
         Ok(Self {
             template,
             defaults: toml::Value::try_from(&base).ok(),
             scenario: base,
             inputs_fnv1a: format!(
                 "{:016x}",
-                fnv1a(&[text.as_bytes(), urdf_text.as_bytes(), &slip_bytes])
+                fnv1a(&{
+                    let mut parts = vec![text.as_bytes(), urdf_text.as_bytes(), &slip_bytes];
+                    if !powder_bytes.is_empty() {
+                        parts.push(&powder_bytes);
+                    }
+                    parts
+                })
             ),
             urdf_text,
             model,

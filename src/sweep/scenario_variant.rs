@@ -19,6 +19,20 @@ impl ScenarioTemplate {
             .map_err(|e| e.to_string())
     }
 
+    /// Names the powder file absolutely (`extinguisher.powder`), as the variants are written
+    /// elsewhere than the user's scenario.
+    pub fn with_powder(mut self, powder: &Path) -> Result<Self, String> {
+        let text = powder
+            .to_str()
+            .ok_or_else(|| format!("the path {} is not UTF-8", powder.display()))?;
+        set(
+            &mut self.doc,
+            &["extinguisher".into(), "powder".into()],
+            Value::from(text),
+        )?;
+        Ok(self)
+    }
+
     /// The scenario text with each `(path, value)` set, `robot.urdf` = `urdf` and, if given,
     /// `robot.slip_model` = `slip`.
     pub fn render(
