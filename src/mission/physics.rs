@@ -70,8 +70,21 @@ pub fn plant_config(mission: &Mission) -> PlantConfig {
         // The robot's payload (`robot.payload_kg`), the one the controllers model: without it
         // Eq. 7's G overshoots the wrist's gravity by the payload's and drives θ4 to its limit.
         payload_kg: mission.run_config.payload_kg,
+        extinguisher_mass_change_kg: extinguisher_mass_kg(
+            mission.scenario.extinguisher.charge_kg.get(),
+        ) - extinguisher_mass_kg(URDF_EXTINGUISHER_CHARGE_KG),
         ..mission.scenario.plant.clone()
     }
+}
+
+/// The charge of the extinguisher whose mass the URDF's chassis holds (kg): the paper's 6 kg.
+pub const URDF_EXTINGUISHER_CHARGE_KG: f64 = 6.0;
+
+/// A charged stored-pressure powder extinguisher's mass (kg) by its charge: 1.5 × charge +
+/// 0.5 kg. Chosen from typical datasheets (2 kg units weigh about 3.5 kg, 6 kg about 9.5 kg,
+/// 9 kg about 14 kg, 12 kg about 18.5 kg); the mass stays as charged through the run.
+pub fn extinguisher_mass_kg(charge_kg: f64) -> f64 {
+    1.5 * charge_kg + 0.5
 }
 
 /// Which plant the controllers drive.

@@ -140,6 +140,11 @@ pub struct PlantConfig {
     /// Point mass at the nozzle point P (hose and nozzle fittings), as in
     /// [`crate::robot::ArmDynamics::new`].
     pub payload_kg: f64,
+    /// The extinguisher's mass on the rear deck beyond the one the URDF's chassis holds (kg,
+    /// may be negative): a mission sets it from `extinguisher.charge_kg`
+    /// ([`crate::mission::physics::extinguisher_mass_kg`]). At the extinguisher's visual in
+    /// the chassis link (its mesh named `extinguisher`), else at the chassis' origin.
+    pub extinguisher_mass_change_kg: f64,
     /// Static boxes in the world: the test-fire object and anything else.
     pub obstacles: Vec<Obstacle>,
     /// Ground patches with their own friction (the first that holds a contact wins).
@@ -168,6 +173,7 @@ impl Default for PlantConfig {
             chassis_fixed: false,
             stand_height_m: 0.0,
             payload_kg: 0.0,
+            extinguisher_mass_change_kg: 0.0,
             obstacles: Vec::new(),
             friction_patches: Vec::new(),
             sensor_noise: SensorNoise::default(),
@@ -249,6 +255,12 @@ impl PlantConfig {
         positive("road_wheel_radius_m", self.road_wheel_radius_m)?;
         positive("track_belt_mass_kg", self.track_belt_mass_kg)?;
         non_negative("payload_kg", self.payload_kg)?;
+        if !self.extinguisher_mass_change_kg.is_finite() {
+            return Err(config_err(
+                "extinguisher_mass_change_kg",
+                "must be a finite mass (kg)",
+            ));
+        }
         non_negative("stand_height_m", self.stand_height_m)?;
         if self.stand_height_m > 0.0 && !self.chassis_fixed {
             return Err(config_err(

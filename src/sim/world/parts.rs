@@ -55,6 +55,23 @@ pub(super) fn model_err(link: &str, problem: impl Into<String>) -> SimError {
     }
 }
 
+/// Where the extinguisher sits on the chassis: the origin of the chassis body's visual whose
+/// mesh is named `extinguisher`, else the chassis' origin (chassis frame, m).
+fn extinguisher_mount(chassis: &[Part]) -> nalgebra::Vector3<f64> {
+    chassis
+        .iter()
+        .find_map(|part| {
+            part.link.visual.iter().find_map(|v| match &v.geometry {
+                urdf_rs::Geometry::Mesh { filename, .. } if filename.contains("extinguisher") => {
+                    let o = v.origin.xyz;
+                    Some((part.pose * nalgebra::Point3::new(o[0], o[1], o[2])).coords)
+                }
+                _ => None,
+            })
+        })
+        .unwrap_or_else(nalgebra::Vector3::zeros)
+}
+
 /// The child link of arm joint `i` (link_1 .. link_5).
 pub(super) fn arm_link(model: &RobotModel, i: usize) -> &str {
     &model
@@ -94,6 +111,13 @@ impl<'a> BodyParts<'a> {
             })
         };
         let mut chassis_inertia = compose(&chassis);
+        if config.extinguisher_mass_change_kg != 0.0 {
+            let at = extinguisher_mount(&chassis);
+            chassis_inertia = chassis_inertia.combined(&RigidInertia::point_mass(
+                config.extinguisher_mass_change_kg,
+                at,
+            ));
+        }
         let mut arm_inertia: [RigidInertia; 5] = std::array::from_fn(|i| compose(&arm[i]));
         if config.payload_kg > 0.0 && config.arm != ArmMode::Absent {
             let p = model.nozzle_mount.translation.vector;
