@@ -265,6 +265,23 @@ fn a_malformed_expect_file_is_bad_input_named_with_its_file_and_line() {
     }
 }
 
+/// A folder entry named like a scenario that cannot be read as one (here a link to nothing)
+/// is bad input named with its path, not skipped: the check would otherwise pass without it.
+#[test]
+#[cfg(unix)]
+fn a_scenario_entry_that_is_not_a_readable_file_is_bad_input() {
+    let (_dir, scenarios) = copy_of_scenarios(Some(&["class_13a"]));
+    let link = scenarios.join("class_99a.toml");
+    std::os::unix::fs::symlink(scenarios.join("nowhere.toml"), &link).unwrap();
+    let (code, stdout, stderr) = run(&["check", scenarios.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stdout}{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(
+        stderr.contains("class_99a.toml") && stderr.contains("not a readable file"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn a_scenario_without_an_expect_file_is_not_checked_and_the_run_says_so() {
     let (_dir, scenarios) = copy_of_scenarios(Some(&["class_13a"]));

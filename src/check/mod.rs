@@ -82,10 +82,24 @@ pub fn select(paths: &[PathBuf]) -> Result<Selection, CheckError> {
                 path: path.clone(),
                 problem: e.to_string(),
             })?;
-            let mut found: Vec<PathBuf> = entries
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && is_toml(p))
-                .collect();
+            let mut found: Vec<PathBuf> = Vec::new();
+            for entry in entries {
+                let entry = entry.map_err(|e| CheckError::Path {
+                    path: path.clone(),
+                    problem: format!("cannot read an entry of the folder: {e}"),
+                })?;
+                let p = entry.path();
+                if is_toml(&p) && !p.is_file() {
+                    // A dangling link or a folder named like a scenario: not silently skipped.
+                    return Err(CheckError::Path {
+                        path: p,
+                        problem: "named like a scenario but not a readable file".into(),
+                    });
+                }
+                if is_toml(&p) {
+                    found.push(p);
+                }
+            }
             found.sort();
             for p in found {
                 if is_expect(&p) {

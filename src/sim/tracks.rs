@@ -185,16 +185,30 @@ impl ContactLaw {
 /// of mass: what equal springs under a rigid chassis carry). For a point mass it is `g`; the
 /// stations' lever arms about the chassis's centre of mass (yaw, and pitch and roll through
 /// the centre of mass's height) raise it.
+///
+/// No stations (a chassis on a test stand) is no friction: the rate is `g`'s, which only
+/// sizes a regularisation nothing uses. Stations whose loads the three balances do not fix
+/// (all on one line) and a chassis body without a positive-definite mass matrix are errors.
 pub(crate) fn friction_rate(
     chassis: &crate::robot::inertia::RigidInertia,
     robot: &crate::robot::inertia::RigidInertia,
     stations: &[TrackStation],
     gravity_mps2: f64,
-) -> f64 {
+) -> Result<f64, super::SimError> {
     use nalgebra::{Matrix3, Matrix6, RowVector6};
-    let n = stations.len();
-    if n == 0 || chassis.mass <= 0.0 {
-        return gravity_mps2;
+    if stations.is_empty() {
+        return Ok(gravity_mps2);
+    }
+    let not_positive = || super::SimError::Model {
+        link: "chassis".to_string(),
+        problem: format!(
+            "the chassis body's mass ({} kg) and inertia are not positive definite: the \
+             tracks' friction cannot be sized for it",
+            chassis.mass
+        ),
+    };
+    if !(chassis.mass > 0.0) {
+        return Err(not_positive());
     }
     let weight = robot.mass * gravity_mps2;
     // Affine loads N_i = a + b x_i + c y_i: Σ N = W, Σ N x = W x_c, Σ N y = W y_c.
@@ -204,10 +218,19 @@ pub(crate) fn friction_rate(
         normal += row * row.transpose();
     }
     let rhs = Vector3::new(weight, weight * robot.com.x, weight * robot.com.y);
-    let coef = normal
-        .try_inverse()
-        .map(|inv| inv * rhs)
-        .unwrap_or(Vector3::new(weight / n as f64, 0.0, 0.0));
+    let coef =
+        normal
+            .try_inverse()
+            .map(|inv| inv * rhs)
+            .ok_or_else(|| super::SimError::Config {
+                field: "road_wheel_radius_m",
+                problem: format!(
+                    "the {} track stations lie on one line (the tracks' contact length is no \
+                 longer than two road-wheel radii, or the tracks share a centre line): the \
+                 loads they carry are not determined",
+                    stations.len()
+                ),
+            })?;
     let mut damping = Matrix6::zeros();
     for st in stations {
         let load = (coef.x + coef.y * st.centre.x + coef.z * st.centre.y).max(0.0);
@@ -223,13 +246,14 @@ pub(crate) fn friction_rate(
         .copy_from(&(Matrix3::identity() * chassis.mass));
     mass.fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&chassis.inertia);
-    let Some(chol) = mass.cholesky() else {
-        return gravity_mps2;
-    };
-    let l_inv = chol.l().try_inverse().unwrap_or(Matrix6::identity());
+    let chol = mass.cholesky().ok_or_else(not_positive)?;
+    let l_inv = chol
+        .l()
+        .try_inverse()
+        .expect("a Cholesky factor has a positive diagonal");
     let sym = l_inv * damping * l_inv.transpose();
     let sym = (sym + sym.transpose()) * 0.5;
-    sym.symmetric_eigenvalues().max().max(gravity_mps2)
+    Ok(sym.symmetric_eigenvalues().max().max(gravity_mps2))
 }
 
 /// What one station touches at the start of a step: everything its force needs but the belt
@@ -541,6 +565,44 @@ impl Drives {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn body(mass: f64) -> crate::robot::inertia::RigidInertia {
+        crate::robot::inertia::RigidInertia {
+            mass,
+            com: Vector3::new(0.0, 0.0, 0.4),
+            inertia: nalgebra::Matrix3::from_diagonal(&Vector3::new(100.0, 150.0, 200.0)),
+        }
+    }
+
+    fn stations(xs: &[f64]) -> Vec<TrackStation> {
+        [-0.5, 0.5]
+            .iter()
+            .flat_map(|&y| {
+                xs.iter().enumerate().map(move |(index, &x)| TrackStation {
+                    index,
+                    centre: Vector3::new(x, y, 0.0),
+                })
+            })
+            .collect()
+    }
+
+    /// Stations spread along the tracks size the friction; stations all at one x (a track no
+    /// longer than two road-wheel radii) leave their loads undetermined, and a chassis without
+    /// mass has no rate: both are errors that name what to fix, not a default in their place.
+    #[test]
+    fn friction_rate_refuses_what_it_cannot_size() {
+        let g = 9.81;
+        let rate = friction_rate(&body(500.0), &body(700.0), &stations(&[-0.6, 0.0, 0.6]), g)
+            .expect("spread stations");
+        assert!(rate.is_finite() && rate >= g, "{rate}");
+        let err =
+            friction_rate(&body(500.0), &body(700.0), &stations(&[0.0, 0.0, 0.0]), g).unwrap_err();
+        assert!(err.to_string().contains("road_wheel_radius_m"), "{err}");
+        let err = friction_rate(&body(0.0), &body(700.0), &stations(&[-0.6, 0.6]), g).unwrap_err();
+        assert!(err.to_string().contains("chassis"), "{err}");
+        // On a test stand there are no stations and nothing to size.
+        assert_eq!(friction_rate(&body(500.0), &body(700.0), &[], g), Ok(g));
+    }
 
     fn law() -> ContactLaw {
         ContactLaw {

@@ -154,7 +154,7 @@ pub(crate) fn build(
         frame,
         chassis_world: placement.chassis,
     };
-    let (stations, contact_law) = stations::layout(config, &robot);
+    let (stations, contact_law) = stations::layout(config, &robot)?;
 
     let mut sets = Sets {
         bodies: RigidBodySet::new(),

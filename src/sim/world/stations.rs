@@ -11,7 +11,7 @@ use super::RobotLayout;
 pub(super) fn layout(
     config: &PlantConfig,
     robot: &RobotLayout,
-) -> ([Vec<TrackStation>; 2], ContactLaw) {
+) -> Result<([Vec<TrackStation>; 2], ContactLaw), super::super::SimError> {
     let stations = if config.chassis_fixed {
         [Vec::new(), Vec::new()]
     } else {
@@ -29,7 +29,7 @@ pub(super) fn layout(
         } else {
             crate::robot::GRAVITY
         },
-    );
+    )?;
     let contact_law = ContactLaw::new(config, whole.mass, count, rate);
-    (stations, contact_law)
+    Ok((stations, contact_law))
 }
