@@ -194,7 +194,7 @@ impl RungRow {
                 Verdict::Fail => RungVerdict::Fail,
             },
             reason: report.reason.clone(),
-            stage1_s: finite(report.timing_s.stage1),
+            stage1_s: report.timing_s.stage1.and_then(finite),
             total_s: finite(report.timing_s.total),
             discharge_s: finite(report.timing_s.discharge),
             agent_used_kg: finite(report.agent.used_kg),

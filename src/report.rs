@@ -154,27 +154,36 @@ pub struct PlanSpeeds {
 /// One edge K(i) → K(i+1) of Stage I (mission times, s).
 #[derive(Debug, Clone, Serialize)]
 pub struct Edge {
-    /// K(i) → K(i+1), measured on the chassis' motion.
-    pub duration: f64,
+    /// K(i) → K(i+1), measured on the chassis' motion (null: it did not reach one of them).
+    pub duration: Option<f64>,
     /// When the arm's plan is back in its carry pose after side i's pass.
     pub arm_done: f64,
-    /// When the chassis' reference reaches K(i+1), and when the chassis itself did.
+    /// When the chassis' reference reaches K(i+1), and when the chassis itself did (null:
+    /// not reached, and `not_reached` says why).
     pub planned_k: f64,
-    pub chassis_at_k: f64,
+    pub chassis_at_k: Option<f64>,
+    pub not_reached: Option<String>,
 }
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Timing {
-    /// K1 → K5 (measured on the chassis' actual motion).
-    pub stage1: f64,
-    /// K5 → End: the top spray, the camera, Algorithm I's stops.
-    pub stage2: f64,
-    /// K1 → End.
+    /// K1 → K5, measured on the chassis' actual motion (null: it did not reach K1 or K5).
+    pub stage1: Option<f64>,
+    /// K5 → End: the top spray, the camera, Algorithm I's stops (null: K5 not reached).
+    pub stage2: Option<f64>,
+    /// K1 → End: from when the chassis crossed K1 (from the plan's K1, which the mission's
+    /// clock starts at, when it did not).
     pub total: f64,
     pub discharge: f64,
+    /// When the chassis' reference reaches K1, and when the chassis did (null: not reached,
+    /// and `k1_not_reached` says why).
+    pub planned_k1: f64,
+    pub chassis_at_k1: Option<f64>,
+    pub k1_not_reached: Option<String>,
     /// Each edge K(i) → K(i+1): how long it took, and the arm and the chassis at its end.
     pub edges: Vec<Edge>,
-    pub mean_edge: f64,
+    /// Stage I over its edges (null with `stage1`).
+    pub mean_edge: Option<f64>,
     /// Home → End.
     pub run: f64,
     pub valve_open: f64,
@@ -187,9 +196,17 @@ pub struct ChassisTracking {
     pub max_e1_mm: f64,
     pub max_e2_mm: f64,
     pub max_e3_deg: f64,
-    /// When the errors entered `settle_band` for the rest of Stage I (null: never).
+    /// When e1, e2 and e3, on the true pose, entered `settle_band` to stay inside it for the
+    /// rest of the run-up from Home to K1 (null: they were outside it at its end, and
+    /// `settle_reason` says how far).
     pub settle_s: Option<f64>,
     pub settle_band: crate::control_loop::SettleBand,
+    /// Where the run-up ends (K1): the window of `settle_s`.
+    pub settle_until_s: f64,
+    pub settle_reason: Option<String>,
+    /// The error the chassis starts from at Home: the scenario's `chassis.startup_error`
+    /// plus the placement this run drew of `[variation]`.
+    pub startup_error: crate::scenario::StartupError,
     /// The largest measured sideslip angle (°): how far the chassis drifted off its heading.
     pub max_sideslip_deg: f64,
 }
@@ -361,14 +378,14 @@ impl Report {
         let metrics = &o.stage1_metrics;
         let charge = s.extinguisher.charge_kg.get();
         let (verdict, reason) = verdict(o);
-        // A run that ended before K5 (the agent ran out in Stage I) has no measured K5: the
-        // metrics then give the plan's K5, and its Stage I and total are K1 → End.
-        let t_k5_actual = o.t_k1 + metrics.timing_s.stage1_s;
-        let (stage1, stage2) = if o.t_end < t_k5_actual {
-            ((o.t_end - o.t_k1).max(0.0), 0.0)
-        } else {
-            (metrics.timing_s.stage1_s, o.t_end - t_k5_actual)
-        };
+        // Measured K1 and K5: a run whose chassis did not reach K5 (stopped on the way, or
+        // the agent ran out in Stage I) has no Stage I or Stage II time; its total is K1 → End.
+        let reached = &metrics.timing_s.k_reached_s;
+        let k1 = reached[0].unwrap_or(o.t_k1);
+        let k5 = reached[reached.len() - 1];
+        let stage1 = metrics.timing_s.stage1_s;
+        let stage2 = k5.map(|k5| (o.t_end - k5).max(0.0));
+        let total = (o.t_end - k1).max(0.0);
         let a = &metrics.arm_tracking;
         let c = &metrics.chassis_tracking;
         let ledger = &o.ledger;
@@ -379,7 +396,7 @@ impl Report {
             limit_nm: metrics.torque.limit_nm,
         };
         let limits = Limit::all(
-            stage1 + stage2,
+            total,
             s.extinguisher.discharge_time_s.get(),
             s.time.control_period_s,
             &peaks,
@@ -405,14 +422,18 @@ impl Report {
             timing_s: Timing {
                 stage1,
                 stage2,
-                total: stage1 + stage2,
+                total,
                 discharge: s.extinguisher.discharge_time_s.get(),
+                planned_k1: o.t_k1,
+                chassis_at_k1: reached[0],
+                k1_not_reached: metrics.timing_s.k_not_reached[0].clone(),
                 edges: (0..mission.stage1.edges())
                     .map(|i| Edge {
                         duration: metrics.timing_s.edge_s[i],
                         arm_done: mission.stage1.arm_done(i),
                         planned_k: mission.stage1.k()[i + 1].t,
                         chassis_at_k: metrics.timing_s.k_reached_s[i + 1],
+                        not_reached: metrics.timing_s.k_not_reached[i + 1].clone(),
                     })
                     .collect(),
                 mean_edge: metrics.timing_s.mean_edge_s,
@@ -425,6 +446,9 @@ impl Report {
                 max_e3_deg: c.max_e3_deg,
                 settle_s: c.settle_s,
                 settle_band: c.settle_band,
+                settle_until_s: c.settle_until_s,
+                settle_reason: c.settle_reason.clone(),
+                startup_error: mission.startup_error(),
                 max_sideslip_deg: c.max_sideslip_deg,
             },
             arm_tracking: ArmTracking {
@@ -578,24 +602,33 @@ impl Report {
         );
         let _ = writeln!(
             out,
-            "  mean edge (s)         {:>10.3} {:>10.3}   by construction (standoff from the paper's timing)",
-            t.mean_edge, p.edge_s
+            "  mean edge (s)         {:>10} {:>10.3}   by construction (standoff from the paper's timing)",
+            measured(t.mean_edge), p.edge_s
         );
         let _ = writeln!(
             out,
-            "  Stage I (s)           {:>10.3} {:>10.3}   by construction",
-            t.stage1, p.stage1_s
+            "  Stage I (s)           {:>10} {:>10.3}   by construction",
+            measured(t.stage1),
+            p.stage1_s
         );
         let _ = writeln!(
             out,
-            "  Stage II (s)          {:>10.3} {:>10.3}   rests on the fire and agent calibrations",
-            t.stage2, p.stage2_s
+            "  Stage II (s)          {:>10} {:>10.3}   rests on the fire and agent calibrations",
+            measured(t.stage2),
+            p.stage2_s
         );
         let _ = writeln!(
             out,
             "  total (s)             {:>10.3} {:>10.3}   discharge {:.3} s",
             t.total, p.total_s, t.discharge
         );
+        let not_reached = std::iter::once(&t.k1_not_reached)
+            .chain(t.edges.iter().map(|e| &e.not_reached))
+            .enumerate()
+            .filter_map(|(i, r)| r.as_ref().map(|r| (i + 1, r)));
+        for (k, reason) in not_reached {
+            let _ = writeln!(out, "  K{k}: {reason}");
+        }
         let _ = writeln!(
             out,
             "  chassis max e1 (mm)   {:>10.3} {:>10.3}   {tracking}",
@@ -614,15 +647,24 @@ impl Report {
         let settle = c
             .settle_s
             .map_or("never".to_string(), |s| format!("{s:.3}"));
+        let e0 = &c.startup_error;
         let _ = writeln!(
             out,
-            "  settle (s)            {:>10} {:>10.3}   band {} mm / {} mm / {}°",
+            "  settle (s)            {:>10} {:>10.3}   predicted; from {} mm / {} mm / {}° at Home \
+             into {} mm / {} mm / {}° before K1 ({:.3} s)",
             settle,
             p.settle_s,
+            fmt_g(1e3 * e0.along_m),
+            fmt_g(1e3 * e0.across_m),
+            fmt_g(e0.heading_deg),
             1e3 * c.settle_band.e1_m,
             1e3 * c.settle_band.e2_m,
-            c.settle_band.e3_deg
+            c.settle_band.e3_deg,
+            c.settle_until_s
         );
+        if let Some(reason) = &c.settle_reason {
+            let _ = writeln!(out, "    not settled: {reason}");
+        }
         let _ = writeln!(
             out,
             "  max sideslip (°)      {:>10.3}          —   measured",
@@ -774,4 +816,20 @@ fn verdict(o: &Outcome) -> (Verdict, String) {
             ),
         },
     }
+}
+
+/// A figure as a person reads it: up to three decimals, trailing zeros dropped.
+fn fmt_g(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
+/// A measured time to three decimals, or "not reached".
+fn measured(v: Option<f64>) -> String {
+    v.map_or_else(|| "not reached".into(), |v| format!("{v:.3}"))
 }

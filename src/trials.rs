@@ -124,7 +124,7 @@ pub type Figure = (&'static str, fn(&Report) -> f64);
 /// The figures a trial row holds.
 pub const FIGURES: [Figure; 8] = [
     ("total_s", |r| r.timing_s.total),
-    ("stage1_s", |r| r.timing_s.stage1),
+    ("stage1_s", |r| r.timing_s.stage1.unwrap_or(f64::NAN)),
     ("agent_on_fire_kg", |r| r.agent.on_fire_kg),
     ("agent_used_kg", |r| r.agent.used_kg),
     ("burning_cells", |r| r.flames.burning_cells as f64),

@@ -133,22 +133,23 @@ fn edge_and_stage1_times_match_the_path_design() {
     for start in [ChassisStart::FromRest, ChassisStart::Cruise] {
         let log = run_20a(&model, start, &ModelRunConfig::default());
         let t = log.metrics(&model).timing_s;
+        // Every K is crossed and measured: none is the plan's time in its place.
+        let edge: Vec<f64> = t.edge_s.iter().map(|e| e.expect("measured")).collect();
+        let stage1 = t.stage1_s.expect("K1 and K5 reached");
+        let mean_edge = t.mean_edge_s.expect("K1 and K5 reached");
         // The chassis crosses each K within a few ms of its reference.
-        for i in 0..4 {
-            assert!(
-                (t.edge_s[i] - t.planned_edge_s[i]).abs() < 0.005,
-                "{start:?} {t:?}"
-            );
+        for (e, planned) in edge.iter().zip(&t.planned_edge_s) {
+            assert!((e - planned).abs() < 0.005, "{start:?} {t:?}");
         }
         assert!(
-            (t.stage1_s - t.planned_stage1_s).abs() < 0.005,
+            (stage1 - t.planned_stage1_s).abs() < 0.005,
             "{start:?} {t:?}"
         );
         // One lap at 0.88 m/s of the path whose standoff was inferred from the paper's lap.
-        assert!((t.stage1_s - PAPER_20A.stage1_s).abs() < 0.015, "{t:?}");
-        assert!((t.mean_edge_s - PAPER_20A.edge_s).abs() < 0.004, "{t:?}");
+        assert!((stage1 - PAPER_20A.stage1_s).abs() < 0.015, "{t:?}");
+        assert!((mean_edge - PAPER_20A.edge_s).abs() < 0.004, "{t:?}");
         // The long sides take longer than the short ones.
-        assert!(t.edge_s[0] > t.edge_s[1] + 1.0 && t.edge_s[2] > t.edge_s[3] + 1.0);
+        assert!(edge[0] > edge[1] + 1.0 && edge[2] > edge[3] + 1.0);
     }
 }
 

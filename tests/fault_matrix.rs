@@ -35,9 +35,16 @@ fn assert_finite(v: &serde_json::Value, at: &str) {
             assert!(n.as_f64().is_some_and(f64::is_finite), "{at} = {n}")
         }
         serde_json::Value::Null => assert!(
-            at.ends_with("reignited_at_s")
-                || at.ends_with("settle_s")
-                || at.ends_with("fire_out_s"),
+            [
+                "reignited_at_s",
+                "settle_s",
+                "settle_reason",
+                "fire_out_s",
+                "not_reached",
+                "k1_not_reached",
+            ]
+            .iter()
+            .any(|k| at.ends_with(k)),
             "{at} is null (NaN or infinity in the report?)"
         ),
         serde_json::Value::Array(a) => {

@@ -13,29 +13,22 @@
 //! `[chassis.physics_smc]`. The nozzle compensates the sensed chassis
 //! (`Stage1Plan::arm_reference_compensated`, blended in over each approach).
 //!
-//! The shipped scenario plans passes on the crib's long sides only with the turret's
-//! least-reaction blends (`[stage1] passes = "long_sides"`, `turret_blends =
-//! "least_reaction"`): the arm rests in its carry pose through the ends, where the chassis turns
-//! almost all the time, and its swings come where a turn starts or ends, so its reaction takes
-//! less of the tracks' friction.
+//! The shipped scenario runs the paper's plan (a pass on every side, quintic blends; the
+//! `[stage1]` defaults): docs/lateral-error.md measures the alternatives it was chosen over.
 //!
-//! Met on this plant (asserted, the first test): the physics-twin specification but settle
-//! (docs/model.md) — max e1 ≤
-//! 18.7 mm, max e2 ≤ 5 mm, max e3 ≤ 1° (against the heading plus the modelled sideslip), the
-//! nozzle's mean within the paper's 2.6 / 1.8 / 1.2 mm and its max within 15 mm.
+//! Asserted: what the shipped plan must achieve on the Rapier plant — max e1 ≤ 18.7 mm, max
+//! e3 ≤ 1° (against the heading plus the modelled sideslip), the nozzle's mean within the
+//! paper's 2.6 / 1.8 / 1.2 mm and its max within 15 mm, a lap within a quarter of its gap to
+//! the crib, and the start-up error taken up before K1.
 //!
-//! Not met: settle. The 1 mm / 1 mm / 0.05° band is left in every corner (e3 0.5°), as it is
-//! with the arm held in carry and no swing at all (0.29°, docs/lateral-error.md).
-//!
-//! What the plan buys (the second test): with four passes and quintic blends (the paper's
-//! plan) e2 is 29.0 mm, with four passes and least-reaction blends 22.7 mm: every return and
-//! approach of the ends' passes reverses the turret in a corner.
+//! Not met: e2 ≤ 5 mm (29 mm: every return and approach of the ends' passes reverses the
+//! turret in a corner, docs/lateral-error.md), and settle on the Rapier plant: the 1 mm / 1 mm
+//! / 0.05° band is left in every corner, K1's among them, as it is with the arm held in carry
+//! and no swing at all (0.29°, docs/lateral-error.md).
 
 use firetwin::control_loop::{run, ControlMetrics, RunLog, PAPER_20A};
 use firetwin::mission::{physics, Mission};
 use firetwin::plan::ArmPhase;
-use firetwin::robot::RobotModel;
-use firetwin::scenario::Scenario;
 
 /// Largest |e2| (m) and |e3| (rad) where the reference is straight (w_R = 0), and the
 /// largest |e3| during the passes.
@@ -154,14 +147,14 @@ fn table(model: &ControlMetrics, phys: &ControlMetrics, ms: (f64, f64, f64), ps:
     }
     row(
         "mean edge (s)",
-        format!("{:.3}", model.timing_s.mean_edge_s),
-        format!("{:.3}", phys.timing_s.mean_edge_s),
+        format!("{:.3}", model.timing_s.mean_edge_s.unwrap_or(f64::NAN)),
+        format!("{:.3}", phys.timing_s.mean_edge_s.unwrap_or(f64::NAN)),
         format!("{}", p.edge_s),
     );
     row(
         "Stage I, K1 → K5 (s)",
-        format!("{:.3}", model.timing_s.stage1_s),
-        format!("{:.3}", phys.timing_s.stage1_s),
+        format!("{:.3}", model.timing_s.stage1_s.unwrap_or(f64::NAN)),
+        format!("{:.3}", phys.timing_s.stage1_s.unwrap_or(f64::NAN)),
         format!("{}", p.stage1_s),
     );
 }
@@ -217,80 +210,39 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     // The lap is held: every pass runs, on time.
     assert!(a.pass_samples > 3000, "{} pass samples", a.pass_samples);
     assert!(
-        (m.timing_s.stage1_s - mm.timing_s.stage1_s).abs() < 0.01,
-        "Stage I took {} s",
+        (m.timing_s.stage1_s.expect("K5 reached") - mm.timing_s.stage1_s.expect("K5 reached"))
+            .abs()
+            < 0.01,
+        "Stage I took {:?} s",
         m.timing_s.stage1_s
     );
-    // Met on the shipped (paper's) plan: the physics-twin specification but e2 and settle.
+    // What the shipped (paper's) plan must achieve on the Rapier plant: the physics-twin
+    // specification's e1, e3 and nozzle figures, and a lap that keeps well clear of the fire:
+    // e2 (29 mm measured on 2026-12-25, outside the specification's 5 mm: docs/lateral-error.md)
+    // within a quarter of the 0.21 m gap between the tracks and the crib.
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     assert_nozzle_meets_the_specification(&m);
-    // e2 (29 mm measured on 2026-12-25) is outside the specification's 5 mm, which only the
-    // long sides' plan meets (below); the lap keeps well clear of the fire all the same: a
-    // quarter of the 0.21 m gap between the tracks and the crib.
     assert!(c.max_e2_mm < 0.25 * 210.0, "{c:?}");
-    // Not met: settle (module docs). The model-only lap starts at its reference at rest and
-    // stays in the band.
-    assert_eq!(mm.chassis_tracking.settle_s, Some(0.0));
-}
-
-/// The 20A scenario with its `[stage1]` table replaced by `keys`.
-fn mission_20a_with_stage1(keys: &str) -> Mission {
-    let file = std::path::Path::new("scenarios/class_20a.toml");
-    let shipped = std::fs::read_to_string(file).expect("the shipped scenario");
-    let mut doc: toml_edit::DocumentMut = shipped.parse().expect("TOML");
-    let table: toml_edit::DocumentMut = keys.parse().expect("TOML keys");
-    doc["stage1"] = toml_edit::Item::Table(table.as_table().clone());
-    let text = doc.to_string();
-    let mut scenario = Scenario::parse(file, &text).expect("parses");
-    let model = RobotModel::load(scenario.urdf_path(file)).expect("the shipped URDF");
-    scenario
-        .load_slip_model(file, &text)
-        .expect("the slip model");
-    let scenario = scenario.validate(file).expect("valid");
-    Mission::from_parts(scenario, file, model).expect("plans")
-}
-
-/// What the long sides' plan buys on the Rapier plant, against the paper's four passes (the
-/// shipped plan): least-reaction blends take less of the tracks' friction budget in the
-/// corners than the quintic ones (max e2 29.0 → 22.7 mm measured on 2026-12-24,
-/// docs/lateral-error.md), and dropping the ends' passes, whose returns and approaches
-/// reverse the turret in the ends' corners, holds the specification's 5 mm (4.41 mm).
-#[test]
-fn the_long_sides_least_reaction_plan_holds_e2_within_the_specification() {
-    let lap_metrics = |mission: &Mission| physics_lap(mission).metrics(&mission.model);
-    let quintic = lap_metrics(&mission_20a_with_stage1(
-        "passes = \"every_side\"\nturret_blends = \"quintic\"\n",
-    ));
-    let shaped = lap_metrics(&mission_20a_with_stage1(
-        "passes = \"every_side\"\nturret_blends = \"least_reaction\"\n",
-    ));
-    let shipped = lap_metrics(&mission_20a_with_stage1(
-        "passes = \"long_sides\"\nturret_blends = \"least_reaction\"\n",
-    ));
-    let (q, c, l) = (
-        &quintic.chassis_tracking,
-        &shaped.chassis_tracking,
-        &shipped.chassis_tracking,
+    // The start-up error (50 mm / 50 mm / 2°) is taken up on the run-up: the model-only lap
+    // settles into the band before K1; on the Rapier plant, where K1 lies in a corner that a
+    // run started on its reference already takes 2.7 mm wide, the errors at K1 are the lap's,
+    // not the start's (measured 2026-12-25: e2 2.68 mm, e3 0.17°).
+    let t_k1 = mission.stage1.k()[0].t;
+    let settle = mm
+        .chassis_tracking
+        .settle_s
+        .expect("the model-only lap settles");
+    assert!(settle < t_k1, "settle {settle} s, K1 {t_k1} s");
+    let at_k1 = log
+        .samples
+        .iter()
+        .rfind(|s| s.t < t_k1)
+        .expect("samples before K1");
+    assert!(
+        at_k1.e[0].abs() < 1e-3 && at_k1.e[1].abs() < 5e-3 && at_k1.e[2].abs().to_degrees() < 0.5,
+        "at K1: {:?}",
+        at_k1.e
     );
-    println!(
-        "20A Rapier, four passes quintic / four passes least-reaction / long sides \
-         least-reaction: max e1 {:.2} / {:.2} / {:.2} mm, e2 {:.2} / {:.2} / {:.2} mm, e3 {:.3} / \
-         {:.3} / {:.3}°",
-        q.max_e1_mm,
-        c.max_e1_mm,
-        l.max_e1_mm,
-        q.max_e2_mm,
-        c.max_e2_mm,
-        l.max_e2_mm,
-        q.max_e3_deg,
-        c.max_e3_deg,
-        l.max_e3_deg
-    );
-    assert!(c.max_e2_mm < q.max_e2_mm, "{c:?} against {q:?}");
-    assert!(l.max_e2_mm <= 5.0, "{l:?}");
-    let p = &PAPER_20A;
-    assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
-    assert_nozzle_meets_the_specification(&shaped);
 }
 
 /// The specification's nozzle figures over a Rapier lap whose two long passes run (2 × 1.714 s at

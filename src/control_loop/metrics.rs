@@ -2,9 +2,12 @@
 //! paper's own beside them.
 //!
 //! Definitions:
-//! * chassis errors e1, e2, e3: those of the chassis controller (Fig. 13), max |·| over the
-//!   whole run; `settle_s` is the earliest time after which all three stay inside
-//!   [`SettleBand`] until the end of the lap (K5); `after_settle_max_*` are the maxima after it;
+//! * chassis errors e1, e2, e3: those of the chassis controller (Fig. 13), max |·| over Stage
+//!   I from K1 on; `settle_s` is the earliest time after which all three stay inside
+//!   [`SettleBand`] for the rest of the run-up from Home to K1 (the ramp from rest on a
+//!   straight, then the path at cruise up to K1): the convergence from the start-up error,
+//!   as the paper's Fig. 15 (over the lap for a reference that starts at K1);
+//!   `after_settle_max_*` are the maxima from the later of settle and K1;
 //! * nozzle errors: world-frame |p − p_R| per axis while a pass is running (that is when the
 //!   agent goes onto the fire), mean and max; `all_phases_max_abs_mm` over the whole run;
 //! * torques: peak |τ| applied, against the URDF effort limits;
@@ -85,13 +88,20 @@ impl Xyz {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChassisTracking {
     pub max_e1_mm: f64,
     pub max_e2_mm: f64,
     pub max_e3_deg: f64,
-    /// None: the errors never stayed inside the band.
+    /// When e1, e2 and e3 entered [`SettleBand`] to stay inside it until `settle_until_s`
+    /// (None: they were outside it at the last sample before then; `settle_reason` says how
+    /// far).
     pub settle_s: Option<f64>,
+    /// The end of the window settle is measured over: K1, the end of the run-up from Home
+    /// (K5 for a reference that starts at K1).
+    pub settle_until_s: f64,
+    /// Why there is no `settle_s`: the errors where the window ends.
+    pub settle_reason: Option<String>,
     pub after_settle_max_e1_mm: f64,
     pub after_settle_max_e2_mm: f64,
     pub after_settle_max_e3_deg: f64,
@@ -130,18 +140,31 @@ impl TorqueUse {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Timing {
     /// Measured on the chassis' actual motion (four edges of a lap; one at a tray's station,
-    /// where the chassis stands still and the plan's times are taken).
-    pub edge_s: Vec<f64>,
-    /// When the chassis actually reached K1…K5 (K1, K2 at a tray).
-    pub k_reached_s: Vec<f64>,
-    pub mean_edge_s: f64,
-    pub stage1_s: f64,
+    /// where the chassis stands still and the plan's times are taken); None when the chassis
+    /// did not reach one of the edge's K.
+    pub edge_s: Vec<Option<f64>>,
+    /// When the chassis actually reached K1…K5 (K1, K2 at a tray), or None with
+    /// `k_not_reached`'s reason. Never the plan's time in place of a measured one.
+    pub k_reached_s: Vec<Option<f64>>,
+    /// Why each K that was not reached is not (None: reached).
+    pub k_not_reached: Vec<Option<String>>,
+    /// K1 → K(n+1) over the edges (None unless both were reached).
+    pub mean_edge_s: Option<f64>,
+    pub stage1_s: Option<f64>,
     /// From the plan (the reference's K times).
     pub planned_edge_s: Vec<f64>,
     pub planned_stage1_s: f64,
     /// Whole run, Home to stop.
     pub run_s: f64,
 }
+
+/// How long before its planned time, and after Stage I's last K, the crossing of a K's line
+/// is looked for (s); a K other than the last must be crossed before the plan reaches the
+/// next one.
+pub const K_SEARCH_S: f64 = 1.0;
+
+/// A run whose first sample lies this close to a K's line starts on it (m).
+const ON_THE_LINE_M: f64 = 1e-9;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ChatterReport {
@@ -199,23 +222,31 @@ fn reaching(samples: &[Sample], phi: f64, get: impl Fn(&Sample) -> f64) -> (Opti
     (reached, max_after)
 }
 
-/// When the chassis crosses the line through (px, py) normal to heading `phi`, searching
-/// [t0, t1].
-fn crossing(samples: &[Sample], px: f64, py: f64, phi: f64, t0: f64, t1: f64) -> Option<f64> {
+/// When the chassis crosses the line through (px, py) normal to heading `phi` in the
+/// direction of `phi`, searching [t0, t1] of `track` ((t, x, y) per sample).
+fn crossing(
+    track: &[(f64, f64, f64)],
+    px: f64,
+    py: f64,
+    phi: f64,
+    t0: f64,
+    t1: f64,
+) -> Option<f64> {
     let (s, c) = phi.sin_cos();
-    let g = |x: &Sample| (x.chassis[0] - px) * c + (x.chassis[1] - py) * s;
-    samples
+    let g = |&(_, x, y): &(f64, f64, f64)| (x - px) * c + (y - py) * s;
+    track
         .windows(2)
-        .filter(|w| w[0].t >= t0 && w[1].t <= t1)
+        .filter(|w| w[0].0 >= t0 && w[1].0 <= t1)
         .find_map(|w| {
             let (g0, g1) = (g(&w[0]), g(&w[1]));
-            (g0 < 0.0 && g1 >= 0.0).then(|| w[0].t + (w[1].t - w[0].t) * (-g0) / (g1 - g0))
+            (g0 < 0.0 && g1 >= 0.0).then(|| w[0].0 + (w[1].0 - w[0].0) * (-g0) / (g1 - g0))
         })
         .or_else(|| {
-            samples
+            // A run that starts on the line (the reference leaving K1 with the chassis there).
+            track
                 .first()
-                .filter(|x| x.t >= t0 && g(x) == 0.0)
-                .map(|x| x.t)
+                .filter(|x| x.0 >= t0 && g(x).abs() <= ON_THE_LINE_M)
+                .map(|x| x.0)
         })
 }
 
@@ -234,22 +265,30 @@ impl ControlMetrics {
                 || x.e[1].abs() > band.e2_m
                 || x.e[2].abs().to_degrees() > band.e3_deg
         };
-        let last_outside = samples
-            .iter()
-            .filter(|x| x.t <= t_k5)
-            .rev()
-            .find(|x| outside(x))
-            .map(|x| x.t);
+        let t_k1 = plan.k()[0].t;
+        // The run-up from Home to K1; a reference that starts at K1 has none, and settles
+        // over the lap.
+        let settle_until_s = if t_k1 > 0.0 { t_k1 } else { t_k5 };
+        let window = || samples.iter().filter(|x| x.t < settle_until_s);
+        let last_outside = window().rev().find(|x| outside(x)).map(|x| x.t);
         // Settled only if some sample after the last one outside the band is inside it.
-        let t_last = samples
-            .iter()
-            .filter(|x| x.t <= t_k5)
-            .map(|x| x.t)
-            .next_back();
-        let settle_s = match (last_outside, t_last) {
-            (None, _) => Some(0.0),
-            (Some(t), Some(last)) if t < last => Some(t + dt),
+        let last = window().next_back();
+        let settle_s = match (last_outside, last) {
+            (None, Some(_)) => Some(0.0),
+            (Some(t), Some(last)) if t < last.t => Some(t + dt),
             _ => None,
+        };
+        let settle_reason = match (settle_s, last) {
+            (Some(_), _) => None,
+            (None, Some(x)) => Some(format!(
+                "outside the band where the window ends ({:.3} s): e1 {:.3} mm, e2 {:.3} mm, \
+                 e3 {:.3}°",
+                x.t,
+                1e3 * x.e[0],
+                1e3 * x.e[1],
+                x.e[2].to_degrees()
+            )),
+            (None, None) => Some("no sample before K1".into()),
         };
         let max_e = |from: f64| {
             samples
@@ -261,7 +300,6 @@ impl ControlMetrics {
         };
         // The max figures are Stage I's from K1 on: the start from Home, and the placement's
         // error there, are settle's to report, not theirs.
-        let t_k1 = plan.k()[0].t;
         let all = max_e(t_k1);
         let after = max_e(settle_s.unwrap_or(f64::INFINITY).max(t_k1));
         let chassis_tracking = ChassisTracking {
@@ -269,6 +307,8 @@ impl ControlMetrics {
             max_e2_mm: 1e3 * all[1],
             max_e3_deg: all[2].to_degrees(),
             settle_s,
+            settle_until_s,
+            settle_reason,
             after_settle_max_e1_mm: 1e3 * after[0],
             after_settle_max_e2_mm: 1e3 * after[1],
             after_settle_max_e3_deg: after[2].to_degrees(),
@@ -334,25 +374,59 @@ impl ControlMetrics {
             saturated_samples: saturated,
         };
 
-        // Timing on the actual motion.
-        let k_cross: Vec<f64> = plan
-            .k()
+        // Timing on the actual motion: the log's samples and, for a K the chassis reaches
+        // late, the ones the run logged after the plan's last K.
+        let track: Vec<(f64, f64, f64)> = samples
             .iter()
-            .map(|k| {
-                if plan.drives_through_k() {
-                    crossing(samples, k.x, k.y, k.phi, k.t - 1.0, k.t + 1.0).unwrap_or(k.t)
-                } else {
-                    k.t
+            .chain(&log.after)
+            .map(|x| (x.t, x.chassis[0], x.chassis[1]))
+            .collect();
+        let logged_until = track.last().map_or(0.0, |x| x.0);
+        let ks = plan.k();
+        let (k_reached_s, k_not_reached): (Vec<Option<f64>>, Vec<Option<String>>) = ks
+            .iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let t_end_search = ks.get(i + 1).map_or(t_k5 + K_SEARCH_S, |next| next.t);
+                if !plan.drives_through_k() {
+                    // At a tray the chassis stands still at its station: the K are the plan's.
+                    return (Some(k.t), None);
+                }
+                match crossing(&track, k.x, k.y, k.phi, k.t - K_SEARCH_S, t_end_search) {
+                    Some(t) => (Some(t), None),
+                    None if logged_until < k.t - K_SEARCH_S => (
+                        None,
+                        Some(format!(
+                            "not reached: the run ended at {logged_until:.3} s, before K{} \
+                             (planned {:.3} s)",
+                            i + 1,
+                            k.t
+                        )),
+                    ),
+                    None => (
+                        None,
+                        Some(format!(
+                            "not reached: the chassis did not cross the line through K{} \
+                             normal to its path between {:.3} s and {:.3} s (planned {:.3} s)",
+                            i + 1,
+                            k.t - K_SEARCH_S,
+                            t_end_search.min(logged_until),
+                            k.t
+                        )),
+                    ),
                 }
             })
-            .collect();
+            .unzip();
         let edges = plan.edges();
-        let edge_s: Vec<f64> = (0..edges).map(|i| k_cross[i + 1] - k_cross[i]).collect();
+        let between = |a: usize, b: usize| Some(k_reached_s[b]? - k_reached_s[a]?);
+        let edge_s: Vec<Option<f64>> = (0..edges).map(|i| between(i, i + 1)).collect();
+        let stage1_s = between(0, edges);
         let timing_s = Timing {
             edge_s,
-            mean_edge_s: (k_cross[edges] - k_cross[0]) / edges as f64,
-            stage1_s: k_cross[edges] - k_cross[0],
-            k_reached_s: k_cross,
+            mean_edge_s: stage1_s.map(|s| s / edges as f64),
+            stage1_s,
+            k_reached_s,
+            k_not_reached,
             planned_edge_s: (1..=edges).map(|i| plan.edge_s(i)).collect(),
             planned_stage1_s: plan.stage1_s(),
             run_s: samples.last().map_or(0.0, |x| x.t),
@@ -460,17 +534,19 @@ impl ControlMetrics {
                 "—".into(),
             ));
         }
+        let measured =
+            |x: Option<f64>| x.map_or_else(|| "not reached".into(), |e| format!("{e:.3}"));
         for (i, e) in t.edge_s.iter().enumerate() {
-            rows.push((format!("edge {} (s)", i + 1), format!("{e:.3}"), "—".into()));
+            rows.push((format!("edge {} (s)", i + 1), measured(*e), "—".into()));
         }
         rows.push((
             "mean edge (s)".into(),
-            format!("{:.3}", t.mean_edge_s),
+            measured(t.mean_edge_s),
             format!("{}", p.edge_s),
         ));
         rows.push((
             "Stage I, K1 → K5 (s)".into(),
-            format!("{:.3}", t.stage1_s),
+            measured(t.stage1_s),
             format!("{}", p.stage1_s),
         ));
         let mut out = format!("{:<34} {:>12} {:>8}\n", "figure", "firetwin", "paper");

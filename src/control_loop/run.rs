@@ -128,6 +128,10 @@ pub struct RunLog {
     pub plan: AttackPlan,
     pub config: LoopConfig,
     pub samples: Vec<Sample>,
+    /// What the run logged after the plan's segment (the mission's next segments, up to
+    /// [`super::metrics::K_SEARCH_S`]): only a last K the chassis reaches late is looked for
+    /// in them.
+    pub after: Vec<Sample>,
 }
 
 impl RunLog {
@@ -437,6 +441,7 @@ pub fn run<P: Plant>(
         plan: AttackPlan::Lap(plan.clone()),
         config: *config,
         samples,
+        after: Vec::new(),
     })
 }
 

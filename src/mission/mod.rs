@@ -287,10 +287,11 @@ impl Mission {
     }
 
     /// Where the chassis is put down at Home, at rest: its reference there, off it by the
-    /// placement this run drew (along and across the reference's heading, and in heading).
+    /// scenario's start-up error and the placement this run drew around it (along and across
+    /// the reference's heading, and in heading).
     pub fn home_pose(&self) -> crate::control::ChassisState {
         let home = self.stage1.chassis_reference(0.0);
-        let [along, across, heading_deg] = self.draw.placement.unwrap_or([0.0; 3]);
+        let [along, across, heading_deg] = self.startup_error().as_array();
         let (s, c) = home.phi.sin_cos();
         crate::control::ChassisState {
             x: home.x + along * c - across * s,
@@ -298,6 +299,26 @@ impl Mission {
             phi: home.phi + heading_deg.to_radians(),
             v: 0.0,
             w: 0.0,
+        }
+    }
+
+    /// The error the chassis is put down with at Home ([`Self::home_pose`] against the
+    /// reference): the scenario's start-up error (without one, the default before a lap and
+    /// none at a tray's station) plus this run's drawn placement.
+    pub fn startup_error(&self) -> crate::scenario::StartupError {
+        use crate::scenario::StartupError;
+        let startup = match self.scenario.chassis.startup_error {
+            Some(e) => e,
+            None if self.stage1.drives_through_k() => StartupError::default(),
+            None => StartupError::NONE,
+        }
+        .as_array();
+        let drawn = self.draw.placement.unwrap_or([0.0; 3]);
+        let [along_m, across_m, heading_deg] = std::array::from_fn(|i| startup[i] + drawn[i]);
+        crate::scenario::StartupError {
+            along_m,
+            across_m,
+            heading_deg,
         }
     }
 

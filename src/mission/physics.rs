@@ -63,7 +63,10 @@ pub fn actuated_model(mission: &Mission) -> crate::robot::RobotModel {
 pub fn plant_config(mission: &Mission) -> PlantConfig {
     PlantConfig {
         control_period_s: mission.scenario.time.control_period_s,
-        obstacles: obstacles(mission),
+        obstacles: obstacles(mission)
+            .into_iter()
+            .chain(mission.scenario.faults.obstacle)
+            .collect(),
         seed: mission.scenario.seed,
         // The controllers' gravity (`gravity_mps2`).
         gravity_mps2: mission.run_config.gravity_mps2,
@@ -106,7 +109,17 @@ impl MissionPlant {
     pub fn build(mission: &Mission, kind: PlantKind) -> Result<Self, MissionError> {
         Ok(match kind {
             PlantKind::Physics => MissionPlant::Physics(Box::new(plant(mission)?)),
-            PlantKind::Model => MissionPlant::Model(Box::new(mission.model_plant())),
+            PlantKind::Model => {
+                if mission.scenario.faults.obstacle.is_some() {
+                    return Err(MissionError::Invalid {
+                        file: mission.scenario_path.clone(),
+                        message: "faults.obstacle: the model-only plant has no contacts; \
+                                  run it on the Rapier plant (--plant physics)"
+                            .into(),
+                    });
+                }
+                MissionPlant::Model(Box::new(mission.model_plant()))
+            }
         })
     }
 

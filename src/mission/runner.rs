@@ -365,8 +365,8 @@ impl<'a, P: Plant> Runner<'a, P> {
         let flames_initial = self
             .field
             .burning_clusters(&m.fire)
-            .map(|c| c.len())
-            .unwrap_or(0);
+            .expect("the field is the mission's own fire's")
+            .len();
         self.observer
             .stage(0.0, Stage::StageI, "Home: Stage I starts");
         // A first thermal frame from Home: what the camera sees of the fully involved fire.
@@ -510,6 +510,11 @@ impl<'a, P: Plant> Runner<'a, P> {
             plan: m.stage1.clone(),
             config: self.config,
             samples: self.samples[..stage1_samples].to_vec(),
+            after: self.samples[stage1_samples..]
+                .iter()
+                .take_while(|x| x.t <= t_k5 + crate::control_loop::metrics::K_SEARCH_S)
+                .copied()
+                .collect(),
         };
         Outcome {
             ending,

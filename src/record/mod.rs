@@ -280,18 +280,22 @@ impl Recorder {
     /// its carry pose and the difference. Known only once the run is over, so logged then.
     pub fn log_sync(&mut self, edges: &[crate::report::Edge]) {
         for (i, e) in edges.iter().enumerate() {
+            // A K not reached has no time to log it at.
+            let Some(chassis_at_k) = e.chassis_at_k else {
+                continue;
+            };
             // On a whole microsecond: the timeline's readers convert to microseconds.
             self.rec
-                .set_duration_secs(TIMELINE, (e.chassis_at_k * 1e6).round() / 1e6);
+                .set_duration_secs(TIMELINE, (chassis_at_k * 1e6).round() / 1e6);
             let result = self.rec.log(
                 "log/mission",
                 &rerun::TextLog::new(format!(
                     "sync: K{}: the chassis at {:.3} s, the arm back in carry at {:.3} s \
                      ({:+.1} ms; K planned at {:.3} s)",
                     i + 2,
-                    e.chassis_at_k,
+                    chassis_at_k,
                     e.arm_done,
-                    1e3 * (e.arm_done - e.chassis_at_k),
+                    1e3 * (e.arm_done - chassis_at_k),
                     e.planned_k
                 ))
                 .with_level(rerun::TextLogLevel::INFO),

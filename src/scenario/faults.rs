@@ -1,5 +1,7 @@
 //! `[faults]`: what goes wrong with the robot, not with the fire. Actuators that deliver less
-//! than their rating, and sensors with noise and bias between the plant and the controllers.
+//! than their rating, sensors with noise and bias between the plant and the controllers, and
+//! a box left in the chassis' way (the Rapier plant only: the model-only plant has no
+//! contacts, and refuses it).
 //! (Disturbances are `[disturbances]`, a late valve is `extinguisher.valve_delay_s`, camera
 //! dropout is `camera.dropout_prob`, ground friction is `[plant]`.) The mission applies them
 //! ([`crate::mission::faults`]).
@@ -29,6 +31,10 @@ pub struct Faults {
     pub effort_scale: f64,
     pub sensor_noise: SensorNoise,
     pub sensor_bias: SensorBias,
+    /// A static box in the world besides the test fire's parts: something left on the floor
+    /// across the chassis' path (`center_m`, `half_extents_m`, `yaw_rad`, as `[plant]`'s
+    /// obstacles).
+    pub obstacle: Option<crate::sim::Obstacle>,
 }
 
 impl Default for Faults {
@@ -37,6 +43,7 @@ impl Default for Faults {
             effort_scale: 1.0,
             sensor_noise: SensorNoise::default(),
             sensor_bias: SensorBias::default(),
+            obstacle: None,
         }
     }
 }
@@ -74,6 +81,15 @@ impl Faults {
             .chain(std::iter::once(&b.chassis_phi_rad));
         if let Some(v) = biases.into_iter().find(|v| !v.is_finite()) {
             return Err(format!("faults.sensor_bias: {v} is not a finite offset"));
+        }
+        if let Some(o) = &self.obstacle {
+            let finite = o.center_m.iter().chain([&o.yaw_rad]).all(|v| v.is_finite());
+            if !finite {
+                return Err("faults.obstacle: a centre or yaw is not finite".into());
+            }
+            if !o.half_extents_m.iter().all(|h| h.is_finite() && *h > 0.0) {
+                return Err("faults.obstacle.half_extents_m: each must be finite and > 0".into());
+            }
         }
         Ok(())
     }

@@ -151,6 +151,71 @@ pub struct ChassisSpec {
     /// track_max_accel_mps2`, not set here.
     #[serde(default)]
     pub twist_loop: crate::control::TwistLoopGains,
+    /// Where the chassis is put down at Home off its reference: the error it starts from,
+    /// which `settle_s` is measured on. `[variation]`'s placement is drawn around it.
+    /// Without the table: [`StartupError::default`] before a lap, none at a tray's station
+    /// (Home is the station there, and the chassis does not drive to correct it).
+    #[serde(default)]
+    pub startup_error: Option<StartupError>,
+}
+
+/// `[chassis.startup_error]`: the chassis' pose at Home against its reference there, along
+/// and across the reference's heading (m, positive ahead and to the left) and in heading (°,
+/// positive anticlockwise). A chosen input, as the paper's Fig. 15 starts its chassis off its
+/// reference without saying by how much: 50 mm, 50 mm and 2° are what a robot driven onto its
+/// mark by hand and not measured again is put down within.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartupError {
+    pub along_m: f64,
+    pub across_m: f64,
+    pub heading_deg: f64,
+}
+
+impl Default for StartupError {
+    fn default() -> Self {
+        Self {
+            along_m: 0.05,
+            across_m: 0.05,
+            heading_deg: 2.0,
+        }
+    }
+}
+
+impl StartupError {
+    /// Largest |along| and |across| (m) and |heading| (°): beyond them the chassis is no
+    /// longer put down at Home.
+    pub const MAX_M: f64 = 0.5;
+    pub const MAX_DEG: f64 = 15.0;
+
+    /// None (the chassis starts on its reference).
+    pub const NONE: Self = Self {
+        along_m: 0.0,
+        across_m: 0.0,
+        heading_deg: 0.0,
+    };
+
+    /// The first value out of range, as `chassis.startup_error.<field>: <problem>`.
+    pub fn check(&self) -> Result<(), String> {
+        for (field, v, max, unit) in [
+            ("along_m", self.along_m, Self::MAX_M, "m"),
+            ("across_m", self.across_m, Self::MAX_M, "m"),
+            ("heading_deg", self.heading_deg, Self::MAX_DEG, "°"),
+        ] {
+            if !(v.is_finite() && v.abs() <= max) {
+                return Err(format!(
+                    "chassis.startup_error.{field}: {v} is not within ±{max} {unit} \
+                     (beyond it the chassis is not put down at Home)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// [along (m), across (m), heading (°)].
+    pub fn as_array(&self) -> [f64; 3] {
+        [self.along_m, self.across_m, self.heading_deg]
+    }
 }
 
 /// `[chassis.physics_smc]` reads as `[chassis.smc]` does, but a key left out takes its value

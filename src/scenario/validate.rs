@@ -171,6 +171,9 @@ impl Scenario {
         // (each drawn value lies in its range by construction).
         let variation = &scenario.variation;
         variation.check().map_err(|m| invalid(file, m))?;
+        if let Some(e) = &scenario.chassis.startup_error {
+            e.check().map_err(|m| invalid(file, m))?;
+        }
         let draw = variation.draw(&variation.vary, scenario.seed);
         if let Some(mu) = draw.ground_friction {
             scenario.plant.ground_friction = mu;

@@ -13,8 +13,8 @@
 //!
 //! | key | default | unit | what it is | source |
 //! |---|---|---|---|---|
-//! | `placement_sd_m` | 0.025 | m | 1σ of where the chassis is put down at Home, along and across its reference | chosen: half of the 50 mm start-up error the report states, so 95 % of placements fall within it |
-//! | `placement_sd_deg` | 1.0 | ° | 1σ of its heading at Home | chosen: half of the 2° start-up error |
+//! | `placement_sd_m` | 0.025 | m | 1σ of where the chassis is put down at Home, along and across its reference, around `chassis.startup_error` | chosen: half of the default 50 mm start-up error, so 95 % of placements fall within that much of it |
+//! | `placement_sd_deg` | 1.0 | ° | 1σ of its heading at Home, around the start-up error's | chosen: half of the default 2° start-up error |
 //! | `pose_sd_m` | 0.0085 | m | 1σ of the sensed chassis position, each of X and Y | u-blox ZED-F9P RTK receiver: 0.01 m + 1 ppm CEP horizontal (datasheet); CEP = 1.18σ |
 //! | `heading_sd_deg` | 0.2 | ° | 1σ of the sensed heading | chosen: a GNSS/IMU-fused heading of this class (no datasheet figure verified) |
 //! | `pose_correlation_s` | 1.0 | s | correlation time of the pose errors (a first-order Gauss–Markov process) | chosen: a fused pose wanders, it does not jump at 1 kHz; the datasheet's σ is its stationary deviation |

@@ -107,8 +107,8 @@ impl Results {
         );
         let tau = report.torque.peak_nm.map(finite);
         Self {
-            stage1_s: finite(t.stage1),
-            stage2_s: finite(t.stage2),
+            stage1_s: t.stage1.and_then(finite),
+            stage2_s: t.stage2.and_then(finite),
             total_s: finite(t.total),
             run_s: finite(t.run),
             max_e1_mm: finite(c.max_e1_mm),

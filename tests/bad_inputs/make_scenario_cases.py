@@ -149,6 +149,11 @@ case("variation_zero_friction.toml", append("[variation]\nground_friction = [0.0
      field="variation.ground_friction")
 case("variation_unknown_source.toml", append("[variation]\nvary = [\"rain\"]\n"),
      "unknown variant `rain`", at="\"rain\"", field="variation.vary")
+# [chassis.startup_error]: where the chassis is put down at Home.
+case("startup_error_far.toml", append("[chassis.startup_error]\nacross_m = 0.8\n"),
+     "is not within ±0.5 m", at="across_m = 0.8", field="chassis.startup_error.across_m")
+case("startup_error_nan.toml", append("[chassis.startup_error]\nheading_deg = nan\n"),
+     "is not within ±15 °", at="heading_deg = nan", field="chassis.startup_error.heading_deg")
 case("many_detection_frames.toml", append("[stage2.detect]\nframes = 50\n"), "must be in 1..=20",
      at="frames = 50", field="stage2.detect.frames")
 # The gains left at their defaults: the bound the text sets is where the fault is.
