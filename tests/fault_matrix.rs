@@ -1,6 +1,7 @@
 //! The fault matrix: each fault injected from the scenario into the class 20A run,
 //! on the Rapier plant (the default) except the disturbance at its bounds, which only the
-//! model-only plant has.
+//! model-only plant has, and the camera's dropout, which needs a run whose Stage II has work
+//! (the model-only one's; on the Rapier plant nothing burns after Stage I).
 //! Every run completes with a verdict and a reason, the report and the recording hold no NaN
 //! or infinity, and the verdict is the one this table expects (with the reason it expects).
 
@@ -134,12 +135,30 @@ fn cases() -> Vec<Case> {
             shows: &[],
         },
         Case {
+            // The clean model-only run, the camera dropout's reference: Stage II has a flame.
+            name: "clean_model_only",
+            plant: "model",
+            edit: Box::new(|t: String| t),
+            verdict: "pass",
+            reason: "fire out",
+            shows: &[("flames.detected_stage2", 1.0)],
+        },
+        Case {
+            // On the model-only plant, where Stage II has work (a cell of the -x end survives
+            // Stage I; the clean run's camera finds 1 flame among 2 hot spots): with 30 % of
+            // the pixels dropped, the bad-pixel replacement shows a third hot spot and a second
+            // flickering flame, which Stage II sprays too; the charge runs out (6.000 of 6 kg
+            // used, 5.79 clean) and Stage II takes 4.07 s (3.55 clean; measured 2026-12-25).
             name: "camera_dropout",
-            plant: "physics",
+            plant: "model",
             edit: Box::new(appended("[camera]\ndropout_prob = 0.3\n")),
             verdict: "pass",
             reason: "fire out",
-            shows: &[],
+            shows: &[
+                ("flames.detected_stage2", 2.0),
+                ("flames.hot_spots_stage2", 3.0),
+                ("timing_s.stage2", 3.9),
+            ],
         },
         Case {
             // The valve opens 1 s late: side 1's pass goes dry; Stage II's two stops use all
