@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::control_loop::metrics::Xyz;
+use crate::mission::physics::PlantKind;
 use crate::mission::{Ending, Mission, Outcome};
 
 #[derive(Debug, Clone, Serialize)]
@@ -448,7 +449,13 @@ impl Report {
                 settle_band: c.settle_band,
                 settle_until_s: c.settle_until_s,
                 settle_reason: c.settle_reason.clone(),
-                startup_error: mission.startup_error(),
+                startup_error: mission.startup_error(
+                    if plant == PlantKind::Model.label() || plant == "model" {
+                        PlantKind::Model
+                    } else {
+                        PlantKind::Physics
+                    },
+                ),
                 max_sideslip_deg: c.max_sideslip_deg,
             },
             arm_tracking: ArmTracking {

@@ -158,15 +158,24 @@ fn too_little_charge_fails_with_agent_exhausted() {
     );
     assert!((json["agent"]["used_kg"].as_f64().unwrap() - 1.0).abs() < 1e-9);
     assert_eq!(json["agent"]["remaining_kg"].as_f64().unwrap(), 0.0);
-    // The run ends in Stage I, before K5: its Stage I and total are K1 → End (shorter than
-    // Home → End, and at least the 2.5 s the valve was open), not the plan's 11.8 s Stage I.
+    // The run ends in Stage I, before K5: its total is K1 → End (shorter than Home → End, and
+    // at least the 2.5 s the valve was open); it has no Stage I or Stage II time, and the K it
+    // did not reach are reported so, not the plan's 11.8 s Stage I.
     let t = &json["timing_s"];
     let f = |k: &str| t[k].as_f64().unwrap();
     assert!(
         f("total") <= f("run") && f("total") >= f("valve_open") && f("total") < 6.0,
         "{t}"
     );
-    assert_eq!((f("stage1"), f("stage2")), (f("total"), 0.0), "{t}");
+    assert!(t["stage1"].is_null() && t["stage2"].is_null(), "{t}");
+    let last = &t["edges"][3];
+    assert!(last["chassis_at_k"].is_null(), "{t}");
+    assert!(
+        last["not_reached"]
+            .as_str()
+            .is_some_and(|r| r.contains("the run ended")),
+        "{t}"
+    );
 }
 
 #[test]

@@ -223,10 +223,11 @@ fn stage1_20a_holds_trajectory_ii_on_the_physics_plant() {
     assert!(c.max_e1_mm <= p.max_e1_mm && c.max_e3_deg <= 1.0, "{c:?}");
     assert_nozzle_meets_the_specification(&m);
     assert!(c.max_e2_mm < 0.25 * 210.0, "{c:?}");
-    // The start-up error (50 mm / 50 mm / 2°) is taken up on the run-up: the model-only lap
-    // settles into the band before K1; on the Rapier plant, where K1 lies in a corner that a
-    // run started on its reference already takes 2.7 mm wide, the errors at K1 are the lap's,
-    // not the start's (measured 2026-12-25: e2 2.68 mm, e3 0.17°).
+    // The start-up error (50 mm / 50 mm / 2° on the Rapier plant; the model-only plant starts
+    // on its reference) is taken up on the run-up: the model-only lap is in the band before
+    // K1; on the Rapier plant, where K1 lies in a corner that a run started on its reference
+    // already takes 2.7 mm wide, the errors at K1 are the lap's, not the start's (measured
+    // 2026-12-25: e2 2.68 mm, e3 0.17°).
     let t_k1 = mission.stage1.k()[0].t;
     let settle = mm
         .chassis_tracking

@@ -289,9 +289,9 @@ impl Mission {
     /// Where the chassis is put down at Home, at rest: its reference there, off it by the
     /// scenario's start-up error and the placement this run drew around it (along and across
     /// the reference's heading, and in heading).
-    pub fn home_pose(&self) -> crate::control::ChassisState {
+    pub fn home_pose(&self, plant: physics::PlantKind) -> crate::control::ChassisState {
         let home = self.stage1.chassis_reference(0.0);
-        let [along, across, heading_deg] = self.startup_error().as_array();
+        let [along, across, heading_deg] = self.startup_error(plant).as_array();
         let (s, c) = home.phi.sin_cos();
         crate::control::ChassisState {
             x: home.x + along * c - across * s,
@@ -302,14 +302,20 @@ impl Mission {
         }
     }
 
-    /// The error the chassis is put down with at Home ([`Self::home_pose`] against the
-    /// reference): the scenario's start-up error (without one, the default before a lap and
-    /// none at a tray's station) plus this run's drawn placement.
-    pub fn startup_error(&self) -> crate::scenario::StartupError {
+    /// The error the chassis is put down with at Home on `plant` ([`Self::home_pose`] against
+    /// the reference): the scenario's start-up error plus this run's drawn placement. Without
+    /// a `[chassis.startup_error]` table, the default before a lap on the Rapier plant; none
+    /// at a tray's station (Home is the station, and the chassis does not drive to correct
+    /// it) and none on the model-only plant, whose equations have no drive limits: from 50 mm
+    /// at rest they back the chassis up at 1.6 m/s within 45 ms (35 m/s², the tipping margin
+    /// −1.4 m), an artefact of the model, not a figure of the controller.
+    pub fn startup_error(&self, plant: physics::PlantKind) -> crate::scenario::StartupError {
         use crate::scenario::StartupError;
         let startup = match self.scenario.chassis.startup_error {
             Some(e) => e,
-            None if self.stage1.drives_through_k() => StartupError::default(),
+            None if self.stage1.drives_through_k() && plant == physics::PlantKind::Physics => {
+                StartupError::default()
+            }
             None => StartupError::NONE,
         }
         .as_array();
@@ -326,7 +332,7 @@ impl Mission {
     pub fn model_plant(&self) -> ModelPlant {
         ModelPlant::new(
             crate::control_loop::dynamics(&self.model, &self.run_config),
-            self.home_pose(),
+            self.home_pose(physics::PlantKind::Model),
             self.stage1.q_carry(),
             Vector4::zeros(),
             DisturbanceSignal::new(

@@ -27,7 +27,7 @@ fn obstacles(mission: &Mission) -> Vec<Obstacle> {
 /// The Rapier plant at Home with the arm in its carry pose. It drives through the control
 /// loop's [`crate::control_loop::Plant`] interface (see `sim::control_loop`).
 pub fn plant(mission: &Mission) -> Result<sim::Plant, MissionError> {
-    let home = mission.home_pose();
+    let home = mission.home_pose(PlantKind::Physics);
     let q = mission.stage1.q_carry();
     let config = plant_config(mission);
     // A slip model identified on another robot, or outside its friction and payload range,
