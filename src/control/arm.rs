@@ -30,7 +30,7 @@ use crate::plan::JointReference;
 use crate::robot::ArmDynamics;
 
 /// Gains of Eq. 6–7, per joint θ1…θ4 (scenario `[arm.smc]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ArmSmcGains {
     /// Λ: slope of the sliding surface (1/s). 25 1/s puts the error's time constant at 40 ms.

@@ -83,7 +83,7 @@ use crate::angle::wrap_angle;
 use crate::plan::ChassisReference;
 
 /// Gains of Eq. 8 and Eq. 10 (scenario `[chassis.smc]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChassisSmcGains {
     /// Slope of e1 on s1 (1/s).
@@ -92,13 +92,16 @@ pub struct ChassisSmcGains {
     pub k2: f64,
     /// Slope of e3 on s2 (1/s).
     pub k3: f64,
-    /// Proportional reaching gains Q1, Q2 (1/s), > 0.
+    /// Q1: proportional reaching gain on s1 (1/s), > 0.
     pub q1: f64,
+    /// Q2: proportional reaching gain on s2 (1/s), > 0.
     pub q2: f64,
-    /// Switching gains P1 (m/s²) and P2 (rad/s²); must be ≥ the disturbance bounds f_m1, f_m2.
+    /// P1: switching gain on s1 (m/s²); must be ≥ the disturbance bound f_m1.
     pub p1: f64,
+    /// P2: switching gain on s2 (rad/s²); must be ≥ the disturbance bound f_m2.
     pub p2: f64,
-    /// Φ1 (m/s), Φ2 (s2's units); 0 selects the sign function.
+    /// Φ1 (m/s) and Φ2 (rad/s, s2's units): the boundary layers of s1 and s2; 0 selects the
+    /// sign function.
     pub boundary_layer: [f64; 2],
     /// l: lateral offset (m, + left) of the tracked point from the chassis origin.
     pub offset_l_m: f64,
@@ -398,7 +401,7 @@ impl SpeedIntegrator {
 }
 
 /// Gains of the twist loop ([`TwistLoop`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TwistLoopGains {
     /// Proportional gain on the twist error [v, w] (dimensionless: track-speed command per

@@ -22,7 +22,19 @@ use std::str::FromStr;
 use super::{check_min, FireClass, FireError};
 
 /// The four extinguishing agents modelled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum AgentKind {
     /// Dry chemical powder (ABC, mono-ammonium phosphate based).

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::{check_min, check_range, FireError, FireField, HitTarget, TestFire};
 
 /// Intrinsics and sensor options of a thermal camera (`[camera]`-style table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
     /// Image width (pixels). Default 640.
@@ -499,7 +499,7 @@ pub fn detect_flames_in_frames(
 }
 
 /// Pixel connectivity of a hot spot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Connectivity {
     /// Edge neighbours only.
@@ -509,7 +509,7 @@ pub enum Connectivity {
 }
 
 /// Hot-spot detection options.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct HotSpotOptions {
     /// A pixel is hot when it reads above this (K). Default 350 K: far above ambient plus
@@ -523,6 +523,7 @@ pub struct HotSpotOptions {
     /// span half a puffing period at least). Default 4 over 0.3 s: half a period of a crib up
     /// to about 1.1 m across.
     pub frames: usize,
+    /// Time between a look's frames (s), at least `time.control_period_s`. Default 0.1 s.
     pub frame_interval_s: f64,
     /// A flame's readings, less their trend over the frames, must span at least this much
     /// (K); 0 detects by temperature alone. Default 5 K: a flame just hot enough to pass the

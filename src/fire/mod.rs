@@ -85,7 +85,7 @@ macro_rules! calibration {
             and an absent field keeps the base value. This is the shape of the TOML table that a \
             scenario embeds (`#[serde(deny_unknown_fields, default)]`); resolve it with \
             [`", stringify!($patch), "::apply`].")]
-        #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
         #[serde(deny_unknown_fields, default)]
         pub struct $patch {
             $(
@@ -141,7 +141,19 @@ use std::str::FromStr;
 
 /// Fire class of a test fire (ISO 7165 / EN 3-7). Only the two classes with standard test fires
 /// that a mobile manipulator attacks are modelled: A (wood crib) and B (heptane tray).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 pub enum FireClass {
     /// Solid fuel: a wood crib on a stand.
     A,

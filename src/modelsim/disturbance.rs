@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::control_loop::LoopError;
 
 /// Disturbance bounds (scenario `[disturbances]`; the seed is the run's).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Disturbances {
     /// f_m1 (m/s²) and f_m2 (rad/s²) of Eq. 9. Design assumption: 0.2 m/s² is ≈ 140 N on the

@@ -11,7 +11,7 @@ use super::profile::SpeedProfile;
 use crate::robot::ChassisGeometry;
 
 /// Settings of trajectory II (scenario `[chassis]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChassisPathConfig {
     /// Distance of the path from the fire's footprint. Design assumption: the paper does not

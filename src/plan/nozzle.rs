@@ -30,7 +30,7 @@ use super::footprint::Footprint;
 use super::joint_ref::NozzleTarget;
 
 /// Settings of trajectory I (scenario `[arm]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PassConfig {
     /// Nozzle speed along the pass, in the world (paper: 1.4 m/s).

@@ -60,7 +60,9 @@ use crate::robot::kinematics::Q_NAMES;
 use crate::robot::{ArmDynamics, IkError, RobotModel, Unreachable};
 
 /// Where the chassis reference starts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ChassisStart {
     /// At rest at Home, reaching cruise speed at K1; in the paper's plan already on the last
@@ -72,7 +74,9 @@ pub enum ChassisStart {
 }
 
 /// Which timeline Stage I follows (scenario `[stage1] plan`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanKind {
     /// The paper's: each pass centred abeam its face, the arm back in its carry pose at every
@@ -109,7 +113,9 @@ impl PlanKind {
 }
 
 /// Which sides of the crib the paper's plan sweeps with a pass (scenario `[stage1] passes`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PassSides {
     /// A pass on each of the four sides, the arm in its carry pose at every K (the paper's).
@@ -125,7 +131,7 @@ pub enum PassSides {
 }
 
 /// `[stage1]`: the plan's timeline and the fast plan's settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct LayoutConfig {
     pub plan: PlanKind,

@@ -18,7 +18,9 @@ use crate::robot::ArmDynamics;
 
 /// How the turret moves in the paper plan's returns and approaches (scenario `[stage1]
 /// turret_blends`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum TurretBlends {
     /// The quintic of every joint (minimum jerk).

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::control_loop::SensorNoise;
 
 /// Constant offsets of the readings (paper coordinates).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorBias {
     /// θ1…θ4 (rad).
@@ -21,10 +21,10 @@ pub struct SensorBias {
 }
 
 /// The `[faults]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Faults {
-    /// Share of the rated torque (URDF effort) the joint actuators deliver, in (0, 1]. The plan
+    /// Share of the rated torque (URDF effort) the joint actuators deliver. The plan
     /// is still checked against the rating: the robot does not know.
     pub effort_scale: f64,
     pub sensor_noise: SensorNoise,
@@ -44,10 +44,12 @@ impl Default for Faults {
 impl Faults {
     /// The first field out of range, as `faults.<field>: <problem>`.
     pub fn check(&self) -> Result<(), String> {
-        if !(self.effort_scale > 0.0 && self.effort_scale <= 1.0) {
+        let effort = super::validate::range_of("faults.effort_scale");
+        if !effort.contains(self.effort_scale) {
             return Err(format!(
-                "faults.effort_scale: {} is not in (0, 1]",
-                self.effort_scale
+                "faults.effort_scale: {} is not in {}",
+                self.effort_scale,
+                effort.interval()
             ));
         }
         if let Err((field, v)) = self.sensor_noise.check() {

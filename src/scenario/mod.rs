@@ -15,6 +15,9 @@ use crate::plan::{ChassisPathConfig, PassConfig};
 
 pub mod faults;
 pub mod record;
+pub mod reference;
+pub mod schema;
+pub mod units;
 pub mod validate;
 pub mod variation;
 
@@ -74,11 +77,15 @@ impl<'de> Deserialize<'de> for NonNegative {
     }
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Extinguisher {
+    /// The extinguishing agent.
     pub agent: AgentKind,
+    /// Mass of agent in the extinguisher (kg).
     pub charge_kg: Positive,
+    /// Time the full charge takes to leave the nozzle with the valve open (s): the mission
+    /// must be done within it.
     pub discharge_time_s: Positive,
     /// Delay between the command to open the valve and agent leaving the nozzle.
     #[serde(default = "zero")]
@@ -88,7 +95,9 @@ pub struct Extinguisher {
 }
 
 /// When the nozzle's valve is open.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ValveMode {
     /// Opened at the start of the first pass and kept open until the end or until the charge
@@ -100,20 +109,24 @@ pub enum ValveMode {
     OnTarget,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FireSpec {
     pub class: FireClass,
+    /// The rating's number n of the test fire nA or nB (a class A crib n × 100 mm long, a
+    /// class B tray of n litres); it must be a rating of the fire library.
+    #[schemars(with = "u32")]
     pub rating: toml::Spanned<u32>,
     /// Burning and re-ignition calibration overrides (`[fire.model]`).
     #[serde(default)]
     pub model: FireModelPatch,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Relative to the scenario file.
+    #[schemars(with = "PathBuf")]
     pub urdf: toml::Spanned<PathBuf>,
     /// Point mass at the nozzle (hose end, full nozzle), kg.
     #[serde(default = "zero")]
@@ -122,15 +135,17 @@ pub struct RobotSpec {
     /// to the scenario file). Without it the controllers on the Rapier plant assume tracks
     /// that do not slip, and only their feedback answers the slip.
     #[serde(default)]
+    #[schemars(with = "Option<PathBuf>")]
     pub slip_model: Option<toml::Spanned<PathBuf>>,
     /// The model read from `slip_model` by [`Scenario::load_slip_model`].
     #[serde(skip)]
     pub slip: Option<crate::control::SlipModel>,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ChassisSpec {
+    /// The chassis' cruise along trajectory II (m/s; the paper's 0.88 m/s).
     pub speed_mps: Positive,
     /// The chassis' rated ground speed (m/s), which the measured peak is held to in the
     /// report; without it, `speed_mps`. A plan may cruise below it to leave room for what the
@@ -174,9 +189,10 @@ struct PhysicsSmcGains {
     sign_width_e1_m: f64,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
+    /// The nozzle's speed along a pass of trajectory I (m/s; the paper's 1.4 m/s).
     pub nozzle_speed_mps: Positive,
     /// The nozzle's rated speed in the passes (m/s), which the measured peak is held to in
     /// the report; without it, `nozzle_speed_mps`.
@@ -207,11 +223,12 @@ impl ArmSpec {
 }
 
 /// The nozzle's cone and how the mission aims it outside the Stage I passes.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SprayConfig {
-    /// In (0, 90) degrees.
+    /// Half-angle of the spray cone (°).
     pub half_angle_deg: f64,
+    /// How far the cone reaches from the nozzle (m): agent beyond it lands nowhere.
     pub range_m: Positive,
     /// Distance from the nozzle to an aimed-at point (top spray, Stage II flames).
     pub aim_distance_m: Positive,
@@ -239,7 +256,7 @@ impl Default for SprayConfig {
 }
 
 /// Stage II: detection and Algorithm I.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Stage2Config {
     /// Valve-open time on each flame F_i.
@@ -264,16 +281,19 @@ impl Default for Stage2Config {
 }
 
 /// Clocks of the simulation.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct TimeConfig {
+    /// Period of the control loop (s): sensing, planning, the controllers and the physics
+    /// step.
     pub control_period_s: f64,
     /// The fire field is updated (and the spray deposited) this often; a multiple of the
     /// control period.
     pub fire_period_s: f64,
     /// Hard stop of the mission's simulated time; at most [`validate::MAX_SIM_S`].
     pub max_sim_s: Positive,
-    /// Re-ignition hold after the end; default the fire model's (EN 3: 180 s for class A).
+    /// Re-ignition hold after the end (s); without it the fire model's (EN 3: 180 s for
+    /// class A).
     pub hold_s: Option<f64>,
 }
 
@@ -296,13 +316,17 @@ fn standard_gravity() -> f64 {
     crate::robot::GRAVITY
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// A name for the scenario's readers (runs and reports name the scenario by its file).
     #[serde(default)]
     pub name: String,
+    /// What the scenario is for, for its readers (not used by the run).
     #[serde(default)]
     pub description: String,
+    /// Seeds every random stream of the run: sensor noise, camera dropout, disturbances and
+    /// the draw of `[variation]`.
     pub seed: u64,
     /// Gravitational acceleration (m/s²), the one value both plants (the Rapier world and
     /// the model-only plant's Eq. 3) and the controllers' model (Eq. 7's G, the plan's

@@ -1,7 +1,9 @@
 //! `[record]`: how often a recording (`--rrd`, `--connect`) logs what; the recorder reads them.
 
 /// How often things are logged.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordRates {
     /// Robot, cone, cells and paths (Hz).

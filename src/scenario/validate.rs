@@ -32,6 +32,128 @@ pub const PLOT_EVERY: (u32, u32) = (1, 10_000);
 /// `disturbances.knot_s` (s): the disturbance signal holds `max_sim_s / knot_s` knots.
 pub const KNOT_S: (f64, f64) = (1e-3, 10.0);
 
+/// Where a key's allowed values end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    Unbounded,
+    Inclusive(f64),
+    Exclusive(f64),
+}
+
+/// The values a scenario key may take, as validation checks them and as the reference and
+/// the JSON Schema state them (units are [`super::units::of`]'s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeyRange {
+    pub key: &'static str,
+    pub min: Bound,
+    pub max: Bound,
+}
+
+impl KeyRange {
+    const fn closed(key: &'static str, (lo, hi): (f64, f64)) -> Self {
+        Self {
+            key,
+            min: Bound::Inclusive(lo),
+            max: Bound::Inclusive(hi),
+        }
+    }
+
+    const fn new(key: &'static str, min: Bound, max: Bound) -> Self {
+        Self { key, min, max }
+    }
+
+    /// Whether `v` is finite and lies in the range (NaN does not).
+    pub fn contains(&self, v: f64) -> bool {
+        let above = match self.min {
+            Bound::Unbounded => true,
+            Bound::Inclusive(lo) => v >= lo,
+            Bound::Exclusive(lo) => v > lo,
+        };
+        let below = match self.max {
+            Bound::Unbounded => true,
+            Bound::Inclusive(hi) => v <= hi,
+            Bound::Exclusive(hi) => v < hi,
+        };
+        v.is_finite() && above && below
+    }
+
+    /// `[1, 30]`, `(0, 90)`, `[0, ∞)`.
+    pub fn interval(&self) -> String {
+        let lo = match self.min {
+            Bound::Unbounded => "(−∞".to_string(),
+            Bound::Inclusive(v) => format!("[{}", num(v)),
+            Bound::Exclusive(v) => format!("({}", num(v)),
+        };
+        let hi = match self.max {
+            Bound::Unbounded => "∞)".to_string(),
+            Bound::Inclusive(v) => format!("{}]", num(v)),
+            Bound::Exclusive(v) => format!("{})", num(v)),
+        };
+        format!("{lo}, {hi}")
+    }
+}
+
+/// The range of every scenario key whose bounds this module checks (other keys are checked
+/// by the layer they configure, which states its bounds in the key's doc comment).
+pub const RANGES: [KeyRange; 16] = [
+    KeyRange::closed("gravity_mps2", GRAVITY_MPS2),
+    KeyRange::closed("time.control_period_s", CONTROL_PERIOD_S),
+    // Also a whole multiple of the control period.
+    KeyRange::closed(
+        "time.fire_period_s",
+        (CONTROL_PERIOD_S.0, MAX_FIRE_PERIOD_S),
+    ),
+    KeyRange::new(
+        "time.max_sim_s",
+        Bound::Exclusive(0.0),
+        Bound::Inclusive(MAX_SIM_S),
+    ),
+    KeyRange::closed("time.hold_s", HOLD_S),
+    KeyRange::closed("record.rate_3d_hz", RATE_3D_HZ),
+    KeyRange::closed("record.thermal_hz", THERMAL_HZ),
+    KeyRange::closed(
+        "record.plot_every",
+        (PLOT_EVERY.0 as f64, PLOT_EVERY.1 as f64),
+    ),
+    KeyRange::closed("disturbances.knot_s", KNOT_S),
+    KeyRange::new(
+        "spray.half_angle_deg",
+        Bound::Exclusive(0.0),
+        Bound::Exclusive(90.0),
+    ),
+    KeyRange::closed("spray.jet_speed_mps", (1.0, 200.0)),
+    KeyRange::closed("stage2.detect.frames", (1.0, 20.0)),
+    // Also at least `time.control_period_s`.
+    KeyRange::closed("stage2.detect.frame_interval_s", (CONTROL_PERIOD_S.0, 1.0)),
+    KeyRange::new(
+        "stage2.detect.min_flicker_k",
+        Bound::Inclusive(0.0),
+        Bound::Unbounded,
+    ),
+    KeyRange::new(
+        "stage2.detect.threshold_k",
+        Bound::Exclusive(0.0),
+        Bound::Unbounded,
+    ),
+    KeyRange::new(
+        "faults.effort_scale",
+        Bound::Exclusive(0.0),
+        Bound::Inclusive(1.0),
+    ),
+];
+
+/// The range [`RANGES`] holds for `key`.
+///
+/// # Panics
+/// When `key` has none: a check that names a key the table lacks is a bug, which any
+/// validation of a scenario finds.
+pub fn range_of(key: &str) -> &'static KeyRange {
+    RANGES
+        .iter()
+        .find(|r| r.key == key)
+        .unwrap_or_else(|| panic!("validate::RANGES has no range for {key}"))
+}
+
 /// A scenario whose every value has been checked, with the settings resolved from it.
 /// Made only by [`Scenario::validate`].
 #[derive(Debug, Clone)]
@@ -110,25 +232,23 @@ fn num(v: f64) -> String {
     }
 }
 
-/// `KEY: v is outside [lo, hi] UNIT` unless `lo ≤ v ≤ hi` (NaN is outside).
-fn in_range(
-    file: &Path,
-    key: &str,
-    v: f64,
-    (lo, hi): (f64, f64),
-    unit: &str,
-) -> Result<(), ScenarioError> {
-    if v >= lo && v <= hi {
+/// `KEY: v is outside the range [lo, hi] UNIT` unless `v` lies in `KEY`'s range in
+/// [`RANGES`] (NaN is outside).
+fn in_range(file: &Path, key: &str, v: f64) -> Result<(), ScenarioError> {
+    let range = range_of(key);
+    if range.contains(v) {
         Ok(())
     } else {
         Err(invalid(
             file,
             format!(
-                "{key}: {} is outside the range [{}, {}] {unit}",
+                "{key}: {} is outside the range {} {}",
                 num(v),
-                num(lo),
-                num(hi)
-            ),
+                range.interval(),
+                super::units::of(key).unwrap_or_default()
+            )
+            .trim_end()
+            .to_string(),
         ))
     }
 }
@@ -206,25 +326,13 @@ impl Scenario {
             }
             other => invalid(file, format!("plant: {other}")),
         })?;
-        in_range(
-            file,
-            "gravity_mps2",
-            scenario.gravity_mps2,
-            GRAVITY_MPS2,
-            "m/s²",
-        )?;
+        in_range(file, "gravity_mps2", scenario.gravity_mps2)?;
         let t = &scenario.time;
-        in_range(
-            file,
-            "time.control_period_s",
-            t.control_period_s,
-            CONTROL_PERIOD_S,
-            "s",
-        )?;
+        in_range(file, "time.control_period_s", t.control_period_s)?;
         let ratio = t.fire_period_s / t.control_period_s;
         if !(ratio >= 1.0
             && (ratio - ratio.round()).abs() < 1e-9
-            && t.fire_period_s <= MAX_FIRE_PERIOD_S)
+            && range_of("time.fire_period_s").contains(t.fire_period_s))
         {
             return Err(invalid(
                 file,
@@ -236,34 +344,21 @@ impl Scenario {
         }
         // An hour is far beyond any extinguisher's discharge; the bound keeps the buffers
         // sized by it (the disturbance signal) finite.
-        if t.max_sim_s.get() > MAX_SIM_S {
+        let max_sim = range_of("time.max_sim_s");
+        if !max_sim.contains(t.max_sim_s.get()) {
             return Err(invalid(
                 file,
-                format!("time.max_sim_s: must be in (0, {MAX_SIM_S}] s"),
+                format!("time.max_sim_s: must be in {} s", max_sim.interval()),
             ));
         }
         if let Some(hold) = t.hold_s {
-            in_range(file, "time.hold_s", hold, HOLD_S, "s")?;
+            in_range(file, "time.hold_s", hold)?;
         }
         let rec = &scenario.record;
-        in_range(file, "record.rate_3d_hz", rec.rate_3d_hz, RATE_3D_HZ, "Hz")?;
-        in_range(file, "record.thermal_hz", rec.thermal_hz, THERMAL_HZ, "Hz")?;
-        if !(PLOT_EVERY.0..=PLOT_EVERY.1).contains(&rec.plot_every) {
-            return Err(invalid(
-                file,
-                format!(
-                    "record.plot_every: {} is outside the range [{}, {}] control steps",
-                    rec.plot_every, PLOT_EVERY.0, PLOT_EVERY.1
-                ),
-            ));
-        }
-        in_range(
-            file,
-            "disturbances.knot_s",
-            scenario.disturbances.knot_s,
-            KNOT_S,
-            "s",
-        )?;
+        in_range(file, "record.rate_3d_hz", rec.rate_3d_hz)?;
+        in_range(file, "record.thermal_hz", rec.thermal_hz)?;
+        in_range(file, "record.plot_every", f64::from(rec.plot_every))?;
+        in_range(file, "disturbances.knot_s", scenario.disturbances.knot_s)?;
         // A rated speed below the plan's would make every run exceed it by construction.
         for (key, limit, plan) in [
             (
@@ -289,33 +384,37 @@ impl Scenario {
             }
         }
         let sp = &scenario.spray;
-        if !(sp.half_angle_deg > 0.0 && sp.half_angle_deg < 90.0) {
-            return Err(invalid(file, "spray.half_angle_deg: must be in (0, 90)"));
+        let half_angle = range_of("spray.half_angle_deg");
+        if !half_angle.contains(sp.half_angle_deg) {
+            return Err(invalid(
+                file,
+                format!("spray.half_angle_deg: must be in {}", half_angle.interval()),
+            ));
         }
-        in_range(
-            file,
-            "spray.jet_speed_mps",
-            sp.jet_speed_mps.get(),
-            (1.0, 200.0),
-            "m/s",
-        )?;
+        in_range(file, "spray.jet_speed_mps", sp.jet_speed_mps.get())?;
         let det = &scenario.stage2.detection;
-        if !(1..=20).contains(&det.frames) {
-            return Err(invalid(file, "stage2.detect.frames: must be in 1..=20"));
+        let frames = range_of("stage2.detect.frames");
+        if !frames.contains(det.frames as f64) {
+            return Err(invalid(
+                file,
+                format!("stage2.detect.frames: must be in {}", frames.interval()),
+            ));
         }
-        if !(det.frame_interval_s >= t.control_period_s && det.frame_interval_s <= 1.0) {
+        if !(det.frame_interval_s >= t.control_period_s
+            && range_of("stage2.detect.frame_interval_s").contains(det.frame_interval_s))
+        {
             return Err(invalid(
                 file,
                 "stage2.detect.frame_interval_s: must be in [time.control_period_s, 1] s",
             ));
         }
-        if !(det.min_flicker_k >= 0.0 && det.min_flicker_k.is_finite()) {
+        if !range_of("stage2.detect.min_flicker_k").contains(det.min_flicker_k) {
             return Err(invalid(
                 file,
                 "stage2.detect.min_flicker_k: must be a finite temperature span ≥ 0 K",
             ));
         }
-        if !(det.threshold_k.is_finite() && det.threshold_k > 0.0) {
+        if !range_of("stage2.detect.threshold_k").contains(det.threshold_k) {
             return Err(invalid(
                 file,
                 "stage2.detect.threshold_k: must be a finite temperature > 0 K",

@@ -11,23 +11,8 @@
 //! source. The magnitudes were fixed, with their sources, before any ladder was run on them;
 //! a magnitude changed after that is a tuning and must say so here and in the README.
 //!
-//! | key | default | unit | what it is | source |
-//! |---|---|---|---|---|
-//! | `placement_sd_m` | 0.025 | m | 1σ of where the chassis is put down at Home, along and across its reference | chosen: half of the 50 mm start-up error the report states, so 95 % of placements fall within it |
-//! | `placement_sd_deg` | 1.0 | ° | 1σ of its heading at Home | chosen: half of the 2° start-up error |
-//! | `pose_sd_m` | 0.0085 | m | 1σ of the sensed chassis position, each of X and Y | u-blox ZED-F9P RTK receiver: 0.01 m + 1 ppm CEP horizontal (datasheet); CEP = 1.18σ |
-//! | `heading_sd_deg` | 0.2 | ° | 1σ of the sensed heading | chosen: a GNSS/IMU-fused heading of this class (no datasheet figure verified) |
-//! | `pose_correlation_s` | 1.0 | s | correlation time of the pose errors (a first-order Gauss–Markov process) | chosen: a fused pose wanders, it does not jump at 1 kHz; the datasheet's σ is its stationary deviation |
-//! | `speed_sd_mps` | 0.01 | m/s | 1σ of the sensed forward and sideways speed (white) | chosen: a fifth of the ZED-F9P's 0.05 m/s velocity accuracy, for the speed fused with the track encoders |
-//! | `yaw_rate_sd_radps` | 0.0026 | rad/s | 1σ of the sensed yaw rate (white) | Bosch BMI088 gyroscope: 0.014 °/s/√Hz noise density (datasheet) at a 116 Hz filter bandwidth |
-//! | `encoder_sd_rad` | 1.4e-5 | rad | 1σ of each joint encoder (white) | a 17-bit absolute encoder on the joint: 2π/2¹⁷ quantisation, /√12 |
-//! | `encoder_rate_sd_radps` | 0.02 | rad/s | 1σ of each joint rate (white) | the encoder differentiated at the 1 kHz control rate: √2·σ/1 ms |
-//! | `ground_friction` | [0.6, 0.8] | – | the floor's Coulomb friction under the tracks, uniform (Rapier plant) | rubber on dry concrete, 0.6–0.8 (engineering friction tables; `plant.ground_friction`'s 0.7 is its middle) |
-//! | `burning_rate` | [0.85, 1.15] | – | factor on the agent consumed by the flames (a faster-burning crib or pool eats more of it), uniform | chosen: EN 3-7 lets a crib's moisture lie in 10–15 %; ±15 % of the burning rate |
-//! | `spread_delay` | [0.7, 1.3] | – | factor on the delay before an out cell re-ignites from a burning neighbour or its own heat (`fire.model.reignite_delay_s`), uniform | chosen |
-//! | `preburn_unevenness` | 0.2 | – | after the pre-burn each cell's fuel intensity is drawn uniform in [1 − this, 1] | chosen: a crib or pool is not evenly involved when the attack starts |
-//! | `wind_mps` | [0.0, 1.0] | m/s | air speed in the hall, uniform, from a direction uniform in [0, 360)°; it bends the jet and carries the powder cloud | chosen: the draught of an indoor test hall with its smoke extraction running |
-//! | `valve_delay_s` | [0.02, 0.10] | s | added to `extinguisher.valve_delay_s`, uniform | chosen: the opening time of a solenoid-piloted valve, tens of milliseconds |
+//! Each magnitude's doc comment below says what it is and where its value comes from;
+//! `docs/scenario-keys.md` lists them with their defaults and units.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,7 +20,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// One source of variation between test fires.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Source {
     /// Every source below.
@@ -67,26 +52,60 @@ impl Source {
 }
 
 /// The `[variation]` table (see the module docs for each magnitude's source).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Variation {
     /// What a plain run varies (`["all"]`, or some of `placement`, `sensors`, `friction`,
     /// `fire`, `wind`, `valve`); none by default. `--trials` and `rate` vary all.
     pub vary: Vec<Source>,
+    /// 1σ of where the chassis is put down at Home, along and across its reference. Source:
+    /// chosen: half of the 50 mm start-up error the report states, so 95 % of placements fall
+    /// within it.
     pub placement_sd_m: f64,
+    /// 1σ of its heading at Home. Chosen: half of the 2° start-up error.
     pub placement_sd_deg: f64,
+    /// 1σ of the sensed chassis position, each of X and Y. Source: u-blox ZED-F9P RTK receiver:
+    /// 0.01 m + 1 ppm CEP horizontal (datasheet); CEP = 1.18σ.
     pub pose_sd_m: f64,
+    /// 1σ of the sensed heading. Chosen: a GNSS/IMU-fused heading of this class (no
+    /// datasheet figure verified).
     pub heading_sd_deg: f64,
+    /// Correlation time of the pose errors (a first-order Gauss–Markov process). Source:
+    /// chosen: a fused pose wanders, it does not jump at 1 kHz; the datasheet's σ is its
+    /// stationary deviation.
     pub pose_correlation_s: f64,
+    /// 1σ of the sensed forward and sideways speed (white). Chosen: a fifth of the
+    /// ZED-F9P's 0.05 m/s velocity accuracy, for the speed fused with the track encoders.
     pub speed_sd_mps: f64,
+    /// 1σ of the sensed yaw rate (white). Source: Bosch BMI088 gyroscope: 0.014 °/s/√Hz noise
+    /// density (datasheet) at a 116 Hz filter bandwidth.
     pub yaw_rate_sd_radps: f64,
+    /// 1σ of each joint encoder (white). Source: a 17-bit absolute encoder on the joint: 2π/2¹⁷
+    /// quantisation, /√12.
     pub encoder_sd_rad: f64,
+    /// 1σ of each joint rate (white). Source: the encoder differentiated at the 1 kHz control
+    /// rate: √2·σ/1 ms.
     pub encoder_rate_sd_radps: f64,
+    /// The floor's Coulomb friction under the tracks, uniform (Rapier plant). Source: rubber on
+    /// dry concrete, 0.6–0.8 (engineering friction tables; `plant.ground_friction`'s 0.7 is its
+    /// middle).
     pub ground_friction: [f64; 2],
+    /// Factor on the agent consumed by the flames (a faster-burning crib or pool eats more of
+    /// it), uniform. Chosen: EN 3-7 lets a crib's moisture lie in 10–15 %; ±15 % of the
+    /// burning rate.
     pub burning_rate: [f64; 2],
+    /// Factor on the delay before an out cell re-ignites from a burning neighbour or its own
+    /// heat (`fire.model.reignite_delay_s`), uniform. Chosen.
     pub spread_delay: [f64; 2],
+    /// After the pre-burn each cell's fuel intensity is drawn uniform in [1 − this, 1]. Source:
+    /// chosen: a crib or pool is not evenly involved when the attack starts.
     pub preburn_unevenness: f64,
+    /// Air speed in the hall, uniform, from a direction uniform in [0, 360)°; it bends the jet
+    /// and carries the powder cloud. Chosen: the draught of an indoor test hall with
+    /// its smoke extraction running.
     pub wind_mps: [f64; 2],
+    /// Added to `extinguisher.valve_delay_s`, uniform. Chosen: the opening time of a
+    /// solenoid-piloted valve, tens of milliseconds.
     pub valve_delay_s: [f64; 2],
 }
 

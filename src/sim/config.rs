@@ -10,7 +10,9 @@ pub use crate::control_loop::SensorNoise;
 use super::error::SimError;
 
 /// How the arm exists in the physics world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ArmMode {
     /// The arm is a chain of multibody links on the chassis, driven by joint torques.
@@ -24,7 +26,7 @@ pub enum ArmMode {
 }
 
 /// A static box in the world (the test-fire object, a wall, a stand).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
     /// Centre of the box in the world frame (z up, the ground is z = 0).
@@ -38,7 +40,7 @@ pub struct Obstacle {
 
 /// A rectangle of ground with a friction of its own under the tracks (a spill, wet paint, a
 /// steel plate): the low-friction fault.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FrictionPatch {
     /// Centre on the ground (world x, y).
@@ -84,7 +86,7 @@ impl Obstacle {
 }
 
 /// Everything about the plant that is not the robot model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantConfig {
     /// Control period: commands are held, and sensors sampled, once per period. 1 kHz is a

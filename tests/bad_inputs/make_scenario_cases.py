@@ -149,7 +149,7 @@ case("variation_zero_friction.toml", append("[variation]\nground_friction = [0.0
      field="variation.ground_friction")
 case("variation_unknown_source.toml", append("[variation]\nvary = [\"rain\"]\n"),
      "unknown variant `rain`", at="\"rain\"", field="variation.vary")
-case("many_detection_frames.toml", append("[stage2.detect]\nframes = 50\n"), "must be in 1..=20",
+case("many_detection_frames.toml", append("[stage2.detect]\nframes = 50\n"), "must be in [1, 20]",
      at="frames = 50", field="stage2.detect.frames")
 # The gains left at their defaults: the bound the text sets is where the fault is.
 case("disturbance_above_gains.toml", append("[disturbances]\nchassis_max = [5.0, 5.0]\n"),
