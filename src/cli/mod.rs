@@ -2,12 +2,14 @@
 //! 2 bad input or usage.
 
 mod check;
+mod completions;
 mod defaults;
 mod dynamics;
 mod identify;
 mod inspect;
 mod optimize;
 mod rate;
+mod reference;
 pub mod run;
 mod sweep;
 mod track_theory;
@@ -33,26 +35,62 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Arm geometry derived from the URDF, joint limits, reach and workspace.
+    #[command(after_help = "Example:\n  firetwin inspect --point A=2.0,0.5,1.1,0 --json")]
     Inspect(inspect::Args),
     /// M, C, G and the static torque at one state, in paper coordinates.
+    #[command(after_help = "Example:\n  firetwin dynamics --q 0,0.5,-0.2,0 --payload 1.5 --json")]
     Dynamics(dynamics::Args),
     /// Run a scenario: Stage I, Stage II, the verdict and the report.
+    #[command(
+        after_help = "Example:\n  firetwin run scenarios/class_20a.toml --rrd class_20a.rrd --report report.json"
+    )]
     Run(run::Args),
     /// Run many variants of a scenario: URDF dimensions, masses and scenario values.
+    #[command(
+        after_help = "Example:\n  firetwin sweep scenarios/class_20a.toml --set arm.a3=1.5:1.9:5 --set chassis.speed_mps=0.8:0.9:3 --out sweep.csv"
+    )]
     Sweep(sweep::Args),
     /// Join the JSON files of a sharded sweep into the unsharded result.
+    #[command(
+        after_help = "Example:\n  firetwin sweep-merge shard-1.json shard-2.json --out sweep.csv"
+    )]
     SweepMerge(sweep::MergeArgs),
     /// Search URDF dimensions, masses and scenario values for the best design that passes
     /// the given fires (argmin's particle swarm; writes the trace and the best URDF).
+    #[command(
+        after_help = "Example:\n  firetwin optimize scenarios/class_13a.toml --vary arm.a2=0.8:1.2 --vary arm.a3=1.4:2.0 --objective link_length_sum --plant model --budget 16 --out a2a3.csv"
+    )]
     Optimize(optimize::Args),
     /// Scenario regression: run every scenario with a NAME.expect.toml and compare.
+    #[command(
+        after_help = "Example:\n  firetwin check scenarios/class_20a.toml --junit check-results.xml"
+    )]
     Check(check::Args),
     /// The standard's rating ladder for the scenario's extinguisher ("27A 89B").
+    #[command(
+        after_help = "Example:\n  firetwin rate scenarios/class_20a.toml --plant model --class both"
+    )]
     Rate(rate::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
+    #[command(
+        after_help = "Example:\n  firetwin identify-slip scenarios/class_20a.toml --out urdf/fire_manipulator.slip.toml"
+    )]
     IdentifySlip(identify::Args),
     /// The track force model and the Rapier plant against skid-steer theory (Wong).
+    #[command(after_help = "Example:\n  firetwin track-theory --markdown docs/track-theory.md")]
     TrackTheory(track_theory::Args),
+    /// Write the references generated from the code: the scenario keys, the scenario file's
+    /// JSON Schema, the man pages.
+    #[command(
+        after_help = "Example:\n  firetwin reference scenario --markdown docs/scenario-keys.md",
+        subcommand
+    )]
+    Reference(reference::Reference),
+    /// Print a shell completion script (bash, zsh or fish).
+    #[command(
+        after_help = "Example:\n  firetwin completions bash > ~/.local/share/bash-completion/completions/firetwin"
+    )]
+    Completions(completions::Args),
 }
 
 /// A failure that ends the command with exit code 2.
@@ -98,6 +136,8 @@ pub fn execute(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Rate(args) => rate::run(&args),
         Command::IdentifySlip(args) => identify::run(&args).map(|()| ExitCode::SUCCESS),
         Command::TrackTheory(args) => track_theory::run(&args).map(|()| ExitCode::SUCCESS),
+        Command::Reference(which) => reference::run(&which).map(|()| ExitCode::SUCCESS),
+        Command::Completions(args) => completions::run(&args).map(|()| ExitCode::SUCCESS),
     }
 }
 
