@@ -95,6 +95,7 @@ pub struct Extinguisher {
     /// The powder file (relative to the scenario) for `agent = "powder"`; absent: the shipped
     /// ABC powder (`powders/abc.toml`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<PathBuf>")]
     pub powder: Option<toml::Spanned<PathBuf>>,
     /// The powder itself when a program sets it in place of the file (`firetwin calibrate`).
     #[serde(skip)]
@@ -186,11 +187,14 @@ pub struct ChassisSpec {
 /// positive anticlockwise). A chosen input, as the paper's Fig. 15 starts its chassis off its
 /// reference without saying by how much: 50 mm, 50 mm and 2° are what a robot driven onto its
 /// mark by hand and not measured again is put down within.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct StartupError {
+    /// Along the reference's heading, positive ahead (within ±0.5 m).
     pub along_m: f64,
+    /// Across it, positive to the left (within ±0.5 m).
     pub across_m: f64,
+    /// In heading, positive anticlockwise (within ±15°).
     pub heading_deg: f64,
 }
 
