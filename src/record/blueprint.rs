@@ -93,11 +93,24 @@ impl Writer {
         children: &[String],
         shares: &[f32],
     ) -> Result<String, rerun::RecordingStreamError> {
+        self.named_container(kind, None, children, shares)
+    }
+
+    fn named_container(
+        &mut self,
+        kind: ContainerKind,
+        name: Option<&str>,
+        children: &[String],
+        shares: &[f32],
+    ) -> Result<String, rerun::RecordingStreamError> {
         let (id, uuid) = self.id();
         let path = format!("container/{uuid}");
         self.last_container = id;
         let mut arch =
             ContainerBlueprint::new(kind).with_contents(children.iter().map(|c| c.as_str()));
+        if let Some(name) = name {
+            arch = arch.with_display_name(name);
+        }
         match kind {
             ContainerKind::Horizontal if !shares.is_empty() => {
                 arch = arch.with_col_shares(shares.iter().copied());
@@ -198,32 +211,64 @@ pub fn send(rec: &RecordingStream, framing: &Framing) -> Result<(), rerun::Recor
     let below = w.container(ContainerKind::Horizontal, &[thermal, top], &[1.0, 1.0])?;
     let left = w.container(ContainerKind::Vertical, &[scene, below], &[3.0, 2.0])?;
 
+    // One view per distinct `view` of the plots, in their order: its value axis covers all
+    // of its plots' values, its legend all of their lines.
+    let mut origins: Vec<&str> = Vec::new();
+    for plot in PLOTS {
+        if !origins.contains(&plot.view) {
+            origins.push(plot.view);
+        }
+    }
     let mut views = Vec::new();
-    for (k, plot) in PLOTS.iter().enumerate() {
-        let range = framing.ranges.get(k).copied().flatten();
+    for origin in &origins {
+        let (mut range, mut lines, mut title) = (None::<(f64, f64)>, 0, "");
+        for (k, plot) in PLOTS.iter().enumerate() {
+            if plot.view != *origin {
+                continue;
+            }
+            title = plot.title;
+            lines += plot.lines.len();
+            if let Some((lo, hi)) = framing.ranges.get(k).copied().flatten() {
+                range = Some(range.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+            }
+        }
         let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);
-        let axis = axis(range, plot.lines.len());
+        let axis = axis(range, lines);
         views.push(w.view(
             "TimeSeries",
-            plot.title,
-            plot.path,
+            title,
+            origin,
             &["+ $origin/**"],
             &[("PlotLegend", &legend), ("ScalarAxis", &axis)],
         )?);
     }
-    let tab = |w: &mut Writer, names: &[&str]| {
-        let children: Vec<String> = PLOTS
+    let view_of = |name: &str| -> String {
+        let k = origins
             .iter()
-            .zip(&views)
-            .filter(|(p, _)| names.contains(&p.path))
-            .map(|(_, v)| v.clone())
-            .collect();
+            .position(|o| *o == name)
+            .expect("a plot's view");
+        views[k].clone()
+    };
+    let tab = |w: &mut Writer, names: &[&str]| {
+        let children: Vec<String> = names.iter().map(|n| view_of(n)).collect();
         w.container(ContainerKind::Tabs, &children, &[])
     };
     let fig11 = tab(&mut w, &["plots/joints", "plots/nozzle"])?;
-    let fig12 = tab(
-        &mut w,
-        &["plots/nozzle_error", "plots/joint_error", "plots/torque"],
+    // The passes under the nozzle error, on the same time axis: where the report measures.
+    let nozzle = w.named_container(
+        ContainerKind::Vertical,
+        Some("Fig. 12 · nozzle error and passes"),
+        &[view_of("plots/nozzle_error"), view_of("plots/passes")],
+        &[2.0, 1.0],
+    )?;
+    let fig12 = w.container(
+        ContainerKind::Tabs,
+        &[
+            nozzle,
+            view_of("plots/joint_error"),
+            view_of("plots/torque"),
+        ],
+        &[],
     )?;
     let log = w.view("TextLog", "Mission log", "log", &["+ $origin/**"], &[])?;
     let mut fig15: Vec<String> = [
@@ -235,13 +280,7 @@ pub fn send(rec: &RecordingStream, framing: &Framing) -> Result<(), rerun::Recor
         "plots/fire",
     ]
     .iter()
-    .filter_map(|name| {
-        PLOTS
-            .iter()
-            .zip(&views)
-            .find(|(p, _)| p.path == *name)
-            .map(|(_, v)| v.clone())
-    })
+    .map(|name| view_of(name))
     .collect();
     fig15.push(log);
     let fig15 = w.container(ContainerKind::Tabs, &fig15, &[])?;

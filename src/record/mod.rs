@@ -257,7 +257,7 @@ impl Recorder {
             rates,
             next_3d: 0.0,
             plot_steps: 0,
-            plots: Plots::new(),
+            plots: Plots::new(&mission.model),
             robot,
             scene,
             error: None,

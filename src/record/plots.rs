@@ -4,13 +4,23 @@
 //! and coloured once by a static [`rerun::SeriesLines`]: one row id and one time per step
 //! instead of one per series, which keeps a 1 kHz recording small.
 //!
+//! A plot may be gated ([`PlotSpec::gate`]): logged only while its condition holds, with one
+//! row of NaN where it stops, which the viewer draws as a break in the line. The nozzle error
+//! is two such plots in one view: during the passes the report's error (world frame), outside
+//! them the error against the arm's pose in the chassis frame.
+//!
 //! Colours come from one fixed palette ([`PALETTE`]): the first series of every plot (x, θ1,
 //! τa, e1, left track) in red, the second (y, θ2, …) in green, the third (z, θ3, …) in blue,
 //! the fourth in amber. A reference is its measured series' colour, lighter and thinner.
 
 use rerun::RecordingStream;
 
+use nalgebra::Vector4;
+
+use crate::mission::timeline::Stage;
 use crate::mission::StepView;
+use crate::plan::ArmPhase;
+use crate::robot::RobotModel;
 
 /// Rows buffered before a flush (about 2 s at 1 kHz), so a live viewer keeps up.
 pub const FLUSH_ROWS: usize = 2000;
@@ -52,15 +62,34 @@ const fn r(name: &'static str, slot: usize) -> Line {
     }
 }
 
-/// One plot: entity path, view title (with units), its lines and how to read them.
+/// One plot: entity path, the view it is drawn in and that view's title (with units), its
+/// lines and how to read them.
 pub struct PlotSpec {
     pub path: &'static str,
+    /// The view's origin: the plot's own path, or a parent's that several plots share.
+    pub view: &'static str,
     pub title: &'static str,
     pub lines: &'static [Line],
     /// Logged every this many plotted steps: 1 for what changes within a control period
     /// (the errors the report states, the chattering torques), [`SLOW`] for the rest.
     every: u64,
-    value: fn(&StepView, &mut Vec<f64>),
+    /// Logged only while this holds (None: always).
+    gate: Option<fn(&StepView) -> bool>,
+    value: fn(&Model, &StepView, &mut Vec<f64>),
+}
+
+/// What a plot's values are computed with besides the step.
+pub struct Model {
+    pub robot: RobotModel,
+}
+
+/// A pass of Stage I is running: the samples the report's `arm_tracking` is taken over.
+pub fn in_pass(s: &StepView) -> bool {
+    s.stage == Stage::StageI && matches!(s.sample.phase, ArmPhase::Pass(_))
+}
+
+fn q4(q: &[f64; 4]) -> Vector4<f64> {
+    Vector4::new(q[0], q[1], q[2], q[3])
 }
 
 /// Smooth series are plotted at 1/5 of the control rate (200 Hz at 1 kHz): the eye sees no
@@ -71,9 +100,14 @@ fn deg(v: f64) -> f64 {
     v.to_degrees()
 }
 
+/// The nozzle error view's title: which series is which.
+pub const NOZZLE_ERROR_TITLE: &str =
+    "Fig. 12 · nozzle error (mm) · pass: P_ref − P, world (report) · off-pass: chassis frame";
+
 pub const PLOTS: &[PlotSpec] = &[
     PlotSpec {
         path: "plots/joints",
+        view: "plots/joints",
         title: "Fig. 11 · joint angles θ and θ_ref (°)",
         lines: &[
             m("θ1", 0),
@@ -86,13 +120,15 @@ pub const PLOTS: &[PlotSpec] = &[
             r("θ4_ref", 3),
         ],
         every: SLOW,
-        value: |s, out| {
+        gate: None,
+        value: |_, s, out| {
             out.extend(s.sample.q.iter().map(|q| deg(*q)));
             out.extend(s.sample.q_ref.iter().map(|q| deg(*q)));
         },
     },
     PlotSpec {
         path: "plots/nozzle",
+        view: "plots/nozzle",
         title: "Fig. 11 · nozzle position P and P_ref (m, world)",
         lines: &[
             m("x", 0),
@@ -103,28 +139,65 @@ pub const PLOTS: &[PlotSpec] = &[
             r("z_ref", 2),
         ],
         every: SLOW,
-        value: |s, out| {
+        gate: None,
+        value: |_, s, out| {
             out.extend_from_slice(&s.sample.nozzle);
             out.extend_from_slice(&s.sample.nozzle_ref);
         },
     },
     PlotSpec {
-        path: "plots/nozzle_error",
-        title: "Fig. 12 · nozzle error P_ref − P (mm)",
-        lines: &[m("e_x", 0), m("e_y", 1), m("e_z", 2)],
+        path: "plots/nozzle_error/in_pass",
+        view: "plots/nozzle_error",
+        title: NOZZLE_ERROR_TITLE,
+        lines: &[m("e_x pass", 0), m("e_y pass", 1), m("e_z pass", 2)],
         every: 1,
-        value: |s, out| {
+        gate: Some(in_pass),
+        value: |_, s, out| {
             for k in 0..3 {
                 out.push(1e3 * (s.sample.nozzle_ref[k] - s.sample.nozzle[k]));
             }
         },
     },
     PlotSpec {
+        path: "plots/nozzle_error/off_pass",
+        view: "plots/nozzle_error",
+        title: NOZZLE_ERROR_TITLE,
+        lines: &[
+            r("e_x off-pass (chassis)", 0),
+            r("e_y off-pass (chassis)", 1),
+            r("e_z off-pass (chassis)", 2),
+        ],
+        every: SLOW,
+        gate: Some(|s| !in_pass(s)),
+        value: |m, s, out| {
+            // Outside the passes the arm follows a pose in the chassis frame (the carry pose,
+            // or the approach and return between it and a pass): its error there, FK(θ_ref) −
+            // FK(θ) in frame {0}, whose axes are the chassis'.
+            let e = m.robot.fk(&q4(&s.sample.q_ref)) - m.robot.fk(&q4(&s.sample.q));
+            out.extend(e.iter().map(|v| 1e3 * v));
+        },
+    },
+    PlotSpec {
+        path: "plots/passes",
+        view: "plots/passes",
+        title: "Passes (1: the report's nozzle figures are taken) and valve (1: open)",
+        // The pass drawn over the valve.
+        lines: &[m("valve open", 2), m("pass", 3)],
+        every: 1,
+        gate: None,
+        value: |_, s, out| {
+            out.push(if s.spray.is_some() { 1.0 } else { 0.0 });
+            out.push(if in_pass(s) { 1.0 } else { 0.0 });
+        },
+    },
+    PlotSpec {
         path: "plots/joint_error",
+        view: "plots/joint_error",
         title: "Fig. 12 · joint error θ_ref − θ (°)",
         lines: &[m("e_θ1", 0), m("e_θ2", 1), m("e_θ3", 2), m("e_θ4", 3)],
         every: SLOW,
-        value: |s, out| {
+        gate: None,
+        value: |_, s, out| {
             for k in 0..4 {
                 out.push(deg(s.sample.q_ref[k] - s.sample.q[k]));
             }
@@ -132,52 +205,66 @@ pub const PLOTS: &[PlotSpec] = &[
     },
     PlotSpec {
         path: "plots/torque",
+        view: "plots/torque",
         title: "Fig. 12 · joint torques τ (N·m)",
         lines: &[m("τ_a", 0), m("τ_b", 1), m("τ_d", 2), m("τ_g", 3)],
         every: 1,
-        value: |s, out| out.extend_from_slice(&s.sample.tau),
+        gate: None,
+        value: |_, s, out| out.extend_from_slice(&s.sample.tau),
     },
     PlotSpec {
         path: "plots/chassis_error",
+        view: "plots/chassis_error",
         title: "Fig. 15 · chassis errors e1, e2 (mm)",
         lines: &[m("e1", 0), m("e2", 1)],
         every: 1,
-        value: |s, out| out.extend([1e3 * s.sample.e[0], 1e3 * s.sample.e[1]]),
+        gate: None,
+        value: |_, s, out| out.extend([1e3 * s.sample.e[0], 1e3 * s.sample.e[1]]),
     },
     PlotSpec {
         path: "plots/heading_error",
+        view: "plots/heading_error",
         title: "Fig. 15 · heading error e3 (°)",
         lines: &[m("e3", 2)],
         every: 1,
-        value: |s, out| out.push(deg(s.sample.e[2])),
+        gate: None,
+        value: |_, s, out| out.push(deg(s.sample.e[2])),
     },
     PlotSpec {
         path: "plots/tracks",
+        view: "plots/tracks",
         title: "Fig. 15 · track speed commands (m/s)",
         lines: &[m("left", 0), m("right", 1)],
         every: SLOW,
-        value: |s, out| out.extend([s.sample.tracks.left, s.sample.tracks.right]),
+        gate: None,
+        value: |_, s, out| out.extend([s.sample.tracks.left, s.sample.tracks.right]),
     },
     PlotSpec {
         path: "plots/chassis",
+        view: "plots/chassis",
         title: "Chassis speed v and v_ref (m/s)",
         lines: &[m("v", 0), r("v_ref", 0)],
         every: SLOW,
-        value: |s, out| out.extend([s.sample.chassis[3], s.sample.chassis_ref[3]]),
+        gate: None,
+        value: |_, s, out| out.extend([s.sample.chassis[3], s.sample.chassis_ref[3]]),
     },
     PlotSpec {
         path: "plots/agent",
+        view: "plots/agent",
         title: "Agent remaining (kg)",
         lines: &[m("agent", 2)],
         every: SLOW,
-        value: |s, out| out.push(s.agent_remaining_kg),
+        gate: None,
+        value: |_, s, out| out.push(s.agent_remaining_kg),
     },
     PlotSpec {
         path: "plots/fire",
+        view: "plots/fire",
         title: "Burning cells (count)",
         lines: &[m("burning", 0)],
         every: SLOW,
-        value: |s, out| out.push(s.field.burning_count() as f64),
+        gate: None,
+        value: |_, s, out| out.push(s.field.burning_count() as f64),
     },
 ];
 
@@ -208,18 +295,24 @@ pub fn log_styles(rec: &RecordingStream) -> Result<(), rerun::RecordingStreamErr
 }
 
 pub struct Plots {
+    model: Model,
     /// Plotted steps so far.
     steps: u64,
     /// Per plot, the times and its rows flattened (`lines.len()` values a row).
     times: Vec<Vec<f64>>,
     values: Vec<Vec<f64>>,
+    /// Per plot, whether its gate held at its last plotted step.
+    open: Vec<bool>,
     /// Per plot, the smallest and largest finite value logged.
     ranges: Vec<Option<(f64, f64)>>,
 }
 
 impl Plots {
-    pub fn new() -> Self {
+    pub fn new(robot: &RobotModel) -> Self {
         Self {
+            model: Model {
+                robot: robot.clone(),
+            },
             steps: 0,
             times: PLOTS
                 .iter()
@@ -229,6 +322,7 @@ impl Plots {
                 .iter()
                 .map(|p| Vec::with_capacity(FLUSH_ROWS * p.lines.len()))
                 .collect(),
+            open: vec![false; PLOTS.len()],
             ranges: vec![None; PLOTS.len()],
         }
     }
@@ -242,21 +336,44 @@ impl Plots {
         let k = self.steps;
         self.steps += 1;
         for (i, plot) in PLOTS.iter().enumerate() {
+            let column = &mut self.values[i];
+            if let Some(gate) = plot.gate {
+                let open = gate(step);
+                let was = std::mem::replace(&mut self.open[i], open);
+                if !open {
+                    // Where it stops, one row of NaN: the viewer breaks the line there.
+                    if was {
+                        self.times[i].push(step.t);
+                        column.extend(std::iter::repeat_n(f64::NAN, plot.lines.len()));
+                    }
+                    continue;
+                }
+                // Where it starts, a row whatever the period, so no stretch loses its start.
+                if !was {
+                    self.push_row(i, step);
+                    continue;
+                }
+            }
             if !k.is_multiple_of(plot.every) {
                 continue;
             }
-            let column = &mut self.values[i];
-            self.times[i].push(step.t);
-            let from = column.len();
-            (plot.value)(step, column);
-            debug_assert_eq!(column.len() - from, plot.lines.len());
-            let range = &mut self.ranges[i];
-            for v in column[from..].iter().copied().filter(|v| v.is_finite()) {
-                *range = Some(match *range {
-                    Some((lo, hi)) => (lo.min(v), hi.max(v)),
-                    None => (v, v),
-                });
-            }
+            self.push_row(i, step);
+        }
+    }
+
+    fn push_row(&mut self, i: usize, step: &StepView) {
+        let plot = &PLOTS[i];
+        let column = &mut self.values[i];
+        self.times[i].push(step.t);
+        let from = column.len();
+        (plot.value)(&self.model, step, column);
+        debug_assert_eq!(column.len() - from, plot.lines.len());
+        let range = &mut self.ranges[i];
+        for v in column[from..].iter().copied().filter(|v| v.is_finite()) {
+            *range = Some(match *range {
+                Some((lo, hi)) => (lo.min(v), hi.max(v)),
+                None => (v, v),
+            });
         }
     }
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Checks a firetwin recording against the report of the same run, with Rerun's own tools:
 `rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader: the entities a
-user looks for, the plotted maximum error equal to the report's, every plot's series named
+user looks for, the plotted maximum error equal to the report's, the nozzle error plotted
+during the passes with the report's maxima and the passes marked, every plot's series named
 and in colours of their own (references lighter and thinner), the thermal camera as a
 colour-mapped temperature image with a frame at every look, the arm and the chassis in sync at
 each K as the report states it, and on the Rapier plant a chassis that rolls and pitches.
@@ -27,7 +28,9 @@ REQUIRED = [
     "/log/mission",
     "/plots/joints",
     "/plots/nozzle",
-    "/plots/nozzle_error",
+    "/plots/nozzle_error/in_pass",
+    "/plots/nozzle_error/off_pass",
+    "/plots/passes",
     "/plots/joint_error",
     "/plots/torque",
     "/plots/chassis_error",
@@ -104,6 +107,47 @@ def check_plots(chunks):
                 assert widths[i] < widths[j], f"{plot}: {name} is not thinner"
                 assert all(a >= b for a, b in zip(rgb(colors[i]), rgb(colors[j]))) and \
                     sum(rgb(colors[i])) > sum(rgb(colors[j])), f"{plot}: {name} is not lighter"
+
+
+# The plotted nozzle error during the passes against the report's `arm_tracking.max_abs_mm`.
+NOZZLE_TOLERANCE_MM = 0.1
+
+
+def check_nozzle_error(chunks, report):
+    """The nozzle error in the passes is the report's: per axis its max |value| is the report's
+    `arm_tracking.max_abs_mm` (within 0.1 mm); the passes are marked (`/plots/passes`, series
+    "pass" 1 exactly where the in-pass series has values); the off-pass series has no values
+    in a pass."""
+    def rows(entity):
+        out = []
+        for c in chunks:
+            if c.entity_path != entity:
+                continue
+            batch = c.to_record_batch()
+            if "Scalars:scalars" not in batch.schema.names:
+                continue
+            for t, v in zip(batch.column("sim_time").to_pylist(),
+                            batch.column("Scalars:scalars").to_pylist()):
+                out.append((seconds(t), v))
+        return sorted(out, key=lambda r: r[0])
+
+    finite = lambda v: v == v  # NaN breaks the line
+    in_pass = [(t, v) for t, v in rows("/plots/nozzle_error/in_pass") if all(map(finite, v))]
+    off_pass = [(t, v) for t, v in rows("/plots/nozzle_error/off_pass") if all(map(finite, v))]
+    names = column(chunks, "/plots/passes", "SeriesLines:names")[0][1]
+    k = names.index("pass")
+    marked = {round(t, 6) for t, v in rows("/plots/passes") if v[k] == 1.0}
+    want = report["arm_tracking"]["max_abs_mm"]
+    for i, axis in enumerate("xyz"):
+        got = max((abs(v[i]) for _, v in in_pass), default=0.0)
+        assert abs(got - want[axis]) <= NOZZLE_TOLERANCE_MM, \
+            f"nozzle error {axis} in the passes: plotted max {got} mm, report {want[axis]} mm"
+    times = {round(t, 6) for t, _ in in_pass}
+    assert times == marked, \
+        f"passes marked at {len(marked)} steps, the in-pass error at {len(times)}"
+    inside = [t for t, _ in off_pass if round(t, 6) in marked]
+    assert not inside, f"off-pass error plotted in a pass at {inside[:5]}"
+    return want, len(times)
 
 
 def check_thermal(chunks, report):
@@ -191,12 +235,14 @@ def main():
     steps = len(series(chunks, "/plots/chassis_error"))
     assert steps == report["sim"]["steps"], (steps, report["sim"]["steps"])
     check_plots(chunks)
+    nozzle, pass_steps = check_nozzle_error(chunks, report)
     check_thermal(chunks, report)
     check_sync(chunks, report)
     check_chassis(chunks, report)
     check_assets(chunks)
     print(f"{rrd}: verified; {len(entities)} entities; max |e1| {max(e1):.6f} mm = report; "
-          f"{steps} plotted steps")
+          f"{steps} plotted steps; nozzle max in the passes = report "
+          f"({nozzle['x']:.3f}/{nozzle['y']:.3f}/{nozzle['z']:.3f} mm, {pass_steps} steps)")
 
 
 if __name__ == "__main__":
