@@ -13,6 +13,7 @@
 
 mod blueprint;
 pub mod chart;
+mod labels;
 mod plots;
 pub mod rate_chart;
 mod robot;
@@ -394,7 +395,7 @@ impl Recorder {
         };
         let hot = crate::fire::detect_flames(&image, step.fire, &feed.detection);
         self.rec.set_duration_secs(TIMELINE, step.t);
-        let result = self.scene.camera(&self.rec, &image, &hot, 1, "H");
+        let result = self.scene.camera(&self.rec, step.t, &image, &hot, 1, "H");
         self.keep(result, "thermal image");
     }
 }
@@ -435,6 +436,8 @@ impl Observer for Recorder {
             self.keep(result, "scene");
         }
         self.thermal_frame(step);
+        let result = self.scene.labels.check(&self.rec, step.t, step.field);
+        self.keep(result, "detections");
     }
 
     fn stops(&mut self, t: f64, stops: &[SprayStop]) {
@@ -450,7 +453,7 @@ impl Observer for Recorder {
         self.rec.set_duration_secs(TIMELINE, t);
         let result = self
             .scene
-            .camera(&self.rec, image, flames, THERMAL_DOWNSAMPLE, "F");
+            .camera(&self.rec, t, image, flames, THERMAL_DOWNSAMPLE, "F");
         self.keep(result, "thermal image");
     }
 }

@@ -4,6 +4,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use rerun::RecordingStream;
 
+use super::labels::Labels;
 use super::robot::transform;
 use crate::control_loop::BodyView;
 use crate::fire::{CellPhase, FireField, Flame, ThermalImage};
@@ -27,6 +28,7 @@ pub struct SceneLogger {
     nozzle_ref_path: Vec<[f32; 3]>,
     next_slow: f64,
     cone_visible: bool,
+    pub labels: Labels,
 }
 
 fn p3(p: &Point3<f64>) -> [f32; 3] {
@@ -159,6 +161,7 @@ impl SceneLogger {
             nozzle_ref_path: Vec::new(),
             next_slow: 0.0,
             cone_visible: false,
+            labels: Labels::new(&mission.fire),
         })
     }
 
@@ -329,12 +332,14 @@ impl SceneLogger {
         )
     }
 
-    /// One thermal frame: the temperatures colour-mapped (inferno over [ambient, 1100 K]) at
-    /// `1/factor` of the camera's resolution, the flames (or hot spots) labelled with their
-    /// peak temperature, and in 3D the camera, its rays to them and where they hit.
+    /// One thermal frame at `t`: the temperatures colour-mapped (inferno over [ambient,
+    /// 1100 K]) at `1/factor` of the camera's resolution and the camera in 3D; its flames (or
+    /// hot spots) go to [`Labels`], which shows them while they burn.
+    #[allow(clippy::too_many_arguments)]
     pub fn camera(
-        &self,
+        &mut self,
         rec: &RecordingStream,
+        t: f64,
         image: &ThermalImage,
         flames: &[Flame],
         factor: u32,
@@ -354,57 +359,8 @@ impl SceneLogger {
             .with_depth_range([image.ambient_k, THERMAL_MAX_K]),
         )?;
         let scale = 1.0 / factor.max(1) as f32;
-        let labels: Vec<String> = flames
-            .iter()
-            .enumerate()
-            .map(|(i, f)| format!("{what}{} {:.0} K", i + 1, f.peak_temp_k))
-            .collect();
-        // A box of the hot spot's area around its centroid.
-        let sizes: Vec<[f32; 2]> = flames
-            .iter()
-            .map(|f| {
-                let side = (f.pixels as f32).sqrt().max(4.0) * scale;
-                [side, side]
-            })
-            .collect();
-        rec.log(
-            "camera/thermal/detections",
-            &rerun::Boxes2D::from_centers_and_sizes(
-                flames.iter().map(|f| {
-                    [
-                        f.centroid_px.0 as f32 * scale,
-                        f.centroid_px.1 as f32 * scale,
-                    ]
-                }),
-                sizes,
-            )
-            .with_labels(labels.clone())
-            .with_radii([0.8])
-            .with_colors([rerun::Color::from_rgb(0, 255, 120)]),
-        )?;
-        // The looks' flames stay in 3D until the next look; the hot spots of the frames
-        // between the looks apart from them.
-        let (points, rays) = if what == "F" {
-            ("world/points/F", "world/rays/F")
-        } else {
-            ("world/points/hot_spots", "world/rays/hot_spots")
-        };
-        // Only the looks' flames are labelled in 3D (the hot spots would crowd the scene).
-        let labels = if what == "F" { labels } else { Vec::new() };
-        rec.log(
-            points,
-            &rerun::Points3D::new(flames.iter().map(|f| p3(&f.world)))
-                .with_labels(labels)
-                .with_radii([0.05])
-                .with_colors([rerun::Color::from_rgb(0, 255, 120)]),
-        )?;
         let eye = Point3::from(image.pose.translation.vector);
-        rec.log(
-            rays,
-            &rerun::LineStrips3D::new(flames.iter().map(|f| [p3(&eye), p3(&f.world)]))
-                .with_radii([0.004])
-                .with_colors([rerun::Color::from_unmultiplied_rgba(0, 255, 120, 160)]),
-        )?;
+        self.labels.frame(t, eye, flames, scale, what);
         let pose: &Isometry3<f64> = &image.pose;
         rec.log("world/thermal_camera", &transform(pose))?;
         rec.log(

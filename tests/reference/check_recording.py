@@ -2,7 +2,8 @@
 """Checks a firetwin recording against the report of the same run, with Rerun's own tools:
 `rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader: the entities a
 user looks for, the plotted maximum error equal to the report's, the nozzle error plotted
-during the passes with the report's maxima and the passes marked, every plot's series named
+during the passes with the report's maxima and the passes marked, the detections' labels
+shown only while their flames burn and refreshed, every plot's series named
 and in colours of their own (references lighter and thinner), the thermal camera as a
 colour-mapped temperature image with a frame at every look, the arm and the chassis in sync at
 each K as the report states it, and on the Rapier plant a chassis that rolls and pitches.
@@ -10,6 +11,7 @@ each K as the report states it, and on the Rapier plant a chassis that rolls and
     python3 tests/reference/check_recording.py RUN.rrd RUN.json
 """
 import json
+import re
 import subprocess
 import sys
 
@@ -173,6 +175,61 @@ def check_thermal(chunks, report):
         assert column(chunks, "/world/points/F", "Points3D:positions")
 
 
+# A label on screen is logged again at least this often (s of simulated time).
+LABEL_REFRESH_S = 2.0
+# The entities that show detections, by the component that holds their items.
+DETECTIONS = {
+    "/camera/thermal/detections": "Boxes2D:centers",
+    "/world/points/F": "Points3D:positions",
+    "/world/points/hot_spots": "Points3D:positions",
+}
+
+
+def check_labels(chunks, report):
+    """The detections live with their flames: while an entity shows some, it is logged again
+    at least every 2 s of simulated time, with labels that give a temperature, and only while
+    the fire burns; when the fire is out at the end, every one of them is cleared."""
+    end = max(t for t, _ in series(chunks, "/plots/chassis_error"))
+    burning = series(chunks, "/plots/fire")
+    labelled = 0
+    for entity, component in DETECTIONS.items():
+        events = []  # (time, shown)
+        for c in chunks:
+            if c.entity_path != entity:
+                continue
+            batch = c.to_record_batch()
+            names = batch.schema.names
+            if "sim_time" not in names:
+                continue
+            times = [seconds(t) for t in batch.column("sim_time").to_pylist()]
+            if component in names:
+                for t, v in zip(times, batch.column(component).to_pylist()):
+                    if v is not None:
+                        events.append((t, len(v) > 0))
+            if "Clear:is_recursive" in names:
+                for t, v in zip(times, batch.column("Clear:is_recursive").to_pylist()):
+                    if v is not None:
+                        events.append((t, False))
+            label_column = component.split(":")[0] + ":labels"
+            if label_column in names:
+                for v in batch.column(label_column).to_pylist():
+                    for label in v or []:
+                        assert re.fullmatch(r"[FH]\d+ \d+ K", label), f"{entity}: label {label!r}"
+                        labelled += 1
+        events.sort()
+        for (t, shown), nxt in zip(events, events[1:] + [(end, None)]):
+            if not shown:
+                continue
+            assert nxt[0] - t <= LABEL_REFRESH_S + 1e-9, \
+                f"{entity}: shown at {t:.3f} s and not logged again until {nxt[0]:.3f} s"
+            near = [b for s, b in burning if abs(s - t) <= 0.011]
+            assert any(b > 0 for b in near), \
+                f"{entity}: shown at {t:.3f} s with no cell burning"
+        if report["flames"]["burning_cells"] == 0 and events:
+            assert not events[-1][1], f"{entity}: still shown at the end ({events[-1][0]:.3f} s)"
+    return labelled
+
+
 # The visual meshes the shipped URDF names (assets/, made by assets/generate_meshes.py).
 MESHES = {"/world/robot/chassis/visual_0", "/world/robot/chassis/visual_1",
           "/world/robot/chassis/link_1/visual_0",
@@ -237,6 +294,7 @@ def main():
     check_plots(chunks)
     nozzle, pass_steps = check_nozzle_error(chunks, report)
     check_thermal(chunks, report)
+    check_labels(chunks, report)
     check_sync(chunks, report)
     check_chassis(chunks, report)
     check_assets(chunks)
