@@ -117,6 +117,30 @@ fn the_summary_gives_passes_the_interval_and_the_spread() {
     }
 }
 
+#[test]
+fn rrd_charts_the_spread_of_the_figures_and_the_pass_probability() {
+    let dir = tempfile::tempdir().unwrap();
+    let (report, rrd) = (dir.path().join("t.json"), dir.path().join("t.rrd"));
+    let out = firetwin(&[
+        "run",
+        "--trials",
+        "3",
+        "--quiet",
+        "--plant",
+        "model",
+        "--report",
+        s(&report),
+        "--rrd",
+        s(&rrd),
+    ]);
+    ok(&out);
+    assert!(!dir.path().join("t.rrd.partial").exists());
+    common::python_check(
+        "tests/reference/check_trials_recording.py",
+        &[rrd.as_os_str(), report.as_os_str()],
+    );
+}
+
 /// A chassis sensor that reads 50 mm to the side steers the real chassis 50 mm off its path:
 /// the report's errors are the true pose's, so they show it (the controllers, reading their
 /// biased sensor, see none of it).

@@ -50,8 +50,9 @@ pub struct Args {
     pub connect: Option<String>,
     /// Run N trials, each with its own seed drawn from the scenario's and every source of
     /// `[variation]` varied: passes / N with its 95 % Wilson interval and the spread of the
-    /// main figures (`--report FILE` / `--json`: the trials as JSON). Exit 0 once they ran
-    #[arg(long, value_name = "N", conflicts_with_all = ["log", "rrd", "connect"])]
+    /// main figures (`--report FILE` / `--json`: the trials as JSON; `--rrd FILE`: the
+    /// spread and the pass probability as charts over the trials). Exit 0 once they ran
+    #[arg(long, value_name = "N", conflicts_with_all = ["log", "connect"])]
     pub trials: Option<usize>,
     /// What the trials vary: every source of `[variation]` (`all`), or only what the
     /// scenario's own `[variation] vary` lists (`scenario`)
@@ -210,6 +211,12 @@ fn run_trials(args: &Args, path: &Path, n: usize) -> Result<ExitCode, CliError> 
     }
     let jobs = super::jobs(args.jobs)?;
     let trials = firetwin::trials::Trials::new(path, n, args.plant, args.vary == VaryChoice::All)?;
+    // Opened before the trials run: a path that cannot be written is refused first.
+    let chart = args
+        .rrd
+        .as_deref()
+        .map(|file| firetwin::record::trials_chart::create(file, &trials.definition))
+        .transpose()?;
     let progress = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -223,6 +230,9 @@ fn run_trials(args: &Args, path: &Path, n: usize) -> Result<ExitCode, CliError> 
     };
     let result = trials.run(jobs, &progress)?;
     progress.finish_and_clear();
+    if let Some(chart) = chart {
+        firetwin::record::trials_chart::write(chart, &result)?;
+    }
     let json = result.to_json();
     if let Some(file) = &args.report {
         write_atomically(file, &json)?;

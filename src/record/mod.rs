@@ -19,6 +19,7 @@ pub mod rate_chart;
 mod robot;
 mod scene;
 pub mod sweep_chart;
+pub mod trials_chart;
 mod viewer;
 
 use std::net::{TcpStream, ToSocketAddrs};
