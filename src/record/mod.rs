@@ -104,6 +104,9 @@ fn probe_viewer(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordEr
 
 /// Every thermal frame is shown at 1/this of the camera's resolution.
 pub const THERMAL_DOWNSAMPLE: u32 = 2;
+/// The recording's own frames are taken at 1/this of the camera's resolution (each pixel
+/// shown as 2 × 2): their rays cost the most of a recording, a quarter of them a quarter.
+pub const FEED_DOWNSAMPLE: u32 = 4;
 
 /// The recording's own thermal camera, for frames between the mission's looks.
 struct ThermalFeed {
@@ -121,8 +124,8 @@ impl ThermalFeed {
         }
         let full = &mission.scenario.camera;
         let config = crate::fire::CameraConfig {
-            width: (full.width / THERMAL_DOWNSAMPLE).max(1),
-            height: (full.height / THERMAL_DOWNSAMPLE).max(1),
+            width: (full.width / FEED_DOWNSAMPLE).max(1),
+            height: (full.height / FEED_DOWNSAMPLE).max(1),
             ..full.clone()
         };
         // Its own noise stream, apart from the mission camera's.
@@ -137,7 +140,7 @@ impl ThermalFeed {
     }
 }
 
-/// Robot frames buffered before a flush (2 s at 50 Hz).
+/// Robot frames buffered before a flush (4 s at 25 Hz).
 const ROBOT_FLUSH_FRAMES: usize = 100;
 
 /// The timeline everything is logged on.
@@ -396,7 +399,10 @@ impl Recorder {
         };
         let hot = crate::fire::detect_flames(&image, step.fire, &feed.detection);
         self.rec.set_duration_secs(TIMELINE, step.t);
-        let result = self.scene.camera(&self.rec, step.t, &image, &hot, 1, "H");
+        let magnify = FEED_DOWNSAMPLE / THERMAL_DOWNSAMPLE;
+        let result = self
+            .scene
+            .camera(&self.rec, step.t, &image, &hot, (1, magnify), "H");
         self.keep(result, "thermal image");
     }
 }
@@ -454,7 +460,7 @@ impl Observer for Recorder {
         self.rec.set_duration_secs(TIMELINE, t);
         let result = self
             .scene
-            .camera(&self.rec, t, image, flames, THERMAL_DOWNSAMPLE, "F");
+            .camera(&self.rec, t, image, flames, (THERMAL_DOWNSAMPLE, 1), "F");
         self.keep(result, "thermal image");
     }
 }

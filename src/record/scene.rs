@@ -84,6 +84,24 @@ pub fn thermal_pixels(image: &ThermalImage, factor: u32) -> (Vec<u16>, [u32; 2])
     (out, [w, h])
 }
 
+/// Each pixel `k` × `k` times.
+fn magnified(pixels: &[u16], [w, h]: [u32; 2], k: u32) -> (Vec<u16>, [u32; 2]) {
+    if k <= 1 {
+        return (pixels.to_vec(), [w, h]);
+    }
+    let mut out = Vec::with_capacity(pixels.len() * (k * k) as usize);
+    for row in pixels.chunks(w as usize) {
+        let wide: Vec<u16> = row
+            .iter()
+            .flat_map(|&p| std::iter::repeat_n(p, k as usize))
+            .collect();
+        for _ in 0..k {
+            out.extend_from_slice(&wide);
+        }
+    }
+    (out, [w * k, h * k])
+}
+
 impl SceneLogger {
     pub fn new(
         rec: &RecordingStream,
@@ -333,19 +351,20 @@ impl SceneLogger {
     }
 
     /// One thermal frame at `t`: the temperatures colour-mapped (inferno over [ambient,
-    /// 1100 K]) at `1/factor` of the camera's resolution and the camera in 3D; its flames (or
-    /// hot spots) go to [`Labels`], which shows them while they burn.
-    #[allow(clippy::too_many_arguments)]
+    /// 1100 K]) at `1/shrink` of the image's resolution, each pixel drawn `magnify` ×
+    /// `magnify` (`(shrink, magnify)`), and the camera in 3D; its flames (or hot spots) go to
+    /// [`Labels`], which shows them while they burn.
     pub fn camera(
         &mut self,
         rec: &RecordingStream,
         t: f64,
         image: &ThermalImage,
         flames: &[Flame],
-        factor: u32,
+        (shrink, magnify): (u32, u32),
         what: &str,
     ) -> Result {
-        let (pixels, [w, h]) = thermal_pixels(image, factor);
+        let (pixels, [w, h]) = thermal_pixels(image, shrink);
+        let (pixels, [w, h]) = magnified(&pixels, [w, h], magnify);
         let bytes: Vec<u8> = pixels.iter().flat_map(|p| p.to_le_bytes()).collect();
         rec.log(
             "camera/thermal",
@@ -358,7 +377,7 @@ impl SceneLogger {
             .with_colormap(rerun::components::Colormap::Inferno)
             .with_depth_range([image.ambient_k, THERMAL_MAX_K]),
         )?;
-        let scale = 1.0 / factor.max(1) as f32;
+        let scale = magnify.max(1) as f32 / shrink.max(1) as f32;
         let eye = Point3::from(image.pose.translation.vector);
         self.labels.frame(t, eye, flames, scale, what);
         let pose: &Isometry3<f64> = &image.pose;
