@@ -4,8 +4,9 @@
 //! and coloured once by a static [`rerun::SeriesLines`]: one row id and one time per step
 //! instead of one per series, which keeps a 1 kHz recording small.
 //!
-//! A plot may be gated ([`PlotSpec::gate`]): logged only while its condition holds, with one
-//! row of NaN where it stops, which the viewer draws as a break in the line. The nozzle error
+//! A plot may be gated ([`PlotSpec::gate`]): logged only while its condition holds, with a
+//! `Clear` where it stops, which the viewer draws as a break in the line (a recording holds
+//! no NaN). The nozzle error
 //! is two such plots in one view: during the passes the report's error (world frame), outside
 //! them the error against the arm's pose in the chassis frame.
 //!
@@ -301,8 +302,10 @@ pub struct Plots {
     /// Per plot, the times and its rows flattened (`lines.len()` values a row).
     times: Vec<Vec<f64>>,
     values: Vec<Vec<f64>>,
-    /// Per plot, whether its gate held at its last plotted step.
+    /// Per plot, whether its gate held at its last plotted step, and the times it closed
+    /// since the last flush.
     open: Vec<bool>,
+    closed: Vec<Vec<f64>>,
     /// Per plot, the smallest and largest finite value logged.
     ranges: Vec<Option<(f64, f64)>>,
 }
@@ -323,6 +326,7 @@ impl Plots {
                 .map(|p| Vec::with_capacity(FLUSH_ROWS * p.lines.len()))
                 .collect(),
             open: vec![false; PLOTS.len()],
+            closed: vec![Vec::new(); PLOTS.len()],
             ranges: vec![None; PLOTS.len()],
         }
     }
@@ -336,15 +340,13 @@ impl Plots {
         let k = self.steps;
         self.steps += 1;
         for (i, plot) in PLOTS.iter().enumerate() {
-            let column = &mut self.values[i];
             if let Some(gate) = plot.gate {
                 let open = gate(step);
                 let was = std::mem::replace(&mut self.open[i], open);
                 if !open {
-                    // Where it stops, one row of NaN: the viewer breaks the line there.
+                    // Where it stops, a clear: the viewer breaks the line there.
                     if was {
-                        self.times[i].push(step.t);
-                        column.extend(std::iter::repeat_n(f64::NAN, plot.lines.len()));
+                        self.closed[i].push(step.t);
                     }
                     continue;
                 }
@@ -383,6 +385,18 @@ impl Plots {
     }
 
     pub fn flush(&mut self, rec: &RecordingStream) -> Result<(), rerun::RecordingStreamError> {
+        for (plot, closed) in PLOTS.iter().zip(&mut self.closed) {
+            if closed.is_empty() {
+                continue;
+            }
+            let n = closed.len();
+            let time = rerun::TimeColumn::new_duration_secs(super::TIMELINE, closed.drain(..));
+            let clears = rerun::Clear::update_fields()
+                .with_many_is_recursive(std::iter::repeat_n(false, n))
+                .columns_of_unit_batches()
+                .map_err(rerun::RecordingStreamError::from)?;
+            rec.send_columns(plot.path, [time], clears)?;
+        }
         for ((plot, times), column) in PLOTS.iter().zip(&mut self.times).zip(&mut self.values) {
             if times.is_empty() {
                 continue;

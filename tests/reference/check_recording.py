@@ -119,7 +119,7 @@ def check_nozzle_error(chunks, report):
     """The nozzle error in the passes is the report's: per axis its max |value| is the report's
     `arm_tracking.max_abs_mm` (within 0.1 mm); the passes are marked (`/plots/passes`, series
     "pass" 1 exactly where the in-pass series has values); the off-pass series has no values
-    in a pass."""
+    in a pass; each breaks where it stops (a `Clear`)."""
     def rows(entity):
         out = []
         for c in chunks:
@@ -133,9 +133,8 @@ def check_nozzle_error(chunks, report):
                 out.append((seconds(t), v))
         return sorted(out, key=lambda r: r[0])
 
-    finite = lambda v: v == v  # NaN breaks the line
-    in_pass = [(t, v) for t, v in rows("/plots/nozzle_error/in_pass") if all(map(finite, v))]
-    off_pass = [(t, v) for t, v in rows("/plots/nozzle_error/off_pass") if all(map(finite, v))]
+    in_pass = rows("/plots/nozzle_error/in_pass")
+    off_pass = rows("/plots/nozzle_error/off_pass")
     names = column(chunks, "/plots/passes", "SeriesLines:names")[0][1]
     k = names.index("pass")
     marked = {round(t, 6) for t, v in rows("/plots/passes") if v[k] == 1.0}
@@ -149,6 +148,9 @@ def check_nozzle_error(chunks, report):
         f"passes marked at {len(marked)} steps, the in-pass error at {len(times)}"
     inside = [t for t, _ in off_pass if round(t, 6) in marked]
     assert not inside, f"off-pass error plotted in a pass at {inside[:5]}"
+    clears = column(chunks, "/plots/nozzle_error/in_pass", "Clear:is_recursive")
+    if in_pass:
+        assert clears, "the in-pass series never breaks"
     return want, len(times)
 
 
