@@ -13,11 +13,13 @@
 
 mod blueprint;
 pub mod chart;
+mod labels;
 mod plots;
 pub mod rate_chart;
 mod robot;
 mod scene;
 pub mod sweep_chart;
+pub mod trials_chart;
 mod viewer;
 
 use std::net::{TcpStream, ToSocketAddrs};
@@ -102,6 +104,9 @@ fn probe_viewer(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordEr
 
 /// Every thermal frame is shown at 1/this of the camera's resolution.
 pub const THERMAL_DOWNSAMPLE: u32 = 2;
+/// The recording's own frames are taken at 1/this of the camera's resolution (each pixel
+/// shown as 2 × 2): their rays cost the most of a recording, a quarter of them a quarter.
+pub const FEED_DOWNSAMPLE: u32 = 4;
 
 /// The recording's own thermal camera, for frames between the mission's looks.
 struct ThermalFeed {
@@ -119,8 +124,8 @@ impl ThermalFeed {
         }
         let full = &mission.scenario.camera;
         let config = crate::fire::CameraConfig {
-            width: (full.width / THERMAL_DOWNSAMPLE).max(1),
-            height: (full.height / THERMAL_DOWNSAMPLE).max(1),
+            width: (full.width / FEED_DOWNSAMPLE).max(1),
+            height: (full.height / FEED_DOWNSAMPLE).max(1),
             ..full.clone()
         };
         // Its own noise stream, apart from the mission camera's.
@@ -135,7 +140,7 @@ impl ThermalFeed {
     }
 }
 
-/// Robot frames buffered before a flush (2 s at 50 Hz).
+/// Robot frames buffered before a flush (4 s at 25 Hz).
 const ROBOT_FLUSH_FRAMES: usize = 100;
 
 /// The timeline everything is logged on.
@@ -257,7 +262,7 @@ impl Recorder {
             rates,
             next_3d: 0.0,
             plot_steps: 0,
-            plots: Plots::new(),
+            plots: Plots::new(&mission.model),
             robot,
             scene,
             error: None,
@@ -398,7 +403,10 @@ impl Recorder {
         };
         let hot = crate::fire::detect_flames(&image, step.fire, &feed.detection);
         self.rec.set_duration_secs(TIMELINE, step.t);
-        let result = self.scene.camera(&self.rec, &image, &hot, 1, "H");
+        let magnify = FEED_DOWNSAMPLE / THERMAL_DOWNSAMPLE;
+        let result = self
+            .scene
+            .camera(&self.rec, step.t, &image, &hot, (1, magnify), "H");
         self.keep(result, "thermal image");
     }
 }
@@ -439,6 +447,8 @@ impl Observer for Recorder {
             self.keep(result, "scene");
         }
         self.thermal_frame(step);
+        let result = self.scene.labels.check(&self.rec, step.t, step.field);
+        self.keep(result, "detections");
     }
 
     fn stops(&mut self, t: f64, stops: &[SprayStop]) {
@@ -454,7 +464,7 @@ impl Observer for Recorder {
         self.rec.set_duration_secs(TIMELINE, t);
         let result = self
             .scene
-            .camera(&self.rec, image, flames, THERMAL_DOWNSAMPLE, "F");
+            .camera(&self.rec, t, image, flames, (THERMAL_DOWNSAMPLE, 1), "F");
         self.keep(result, "thermal image");
     }
 }

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Checks a firetwin recording against the report of the same run, with Rerun's own tools:
 `rerun rrd verify`, then the chunks read back with rerun-sdk's RRD reader: the entities a
-user looks for, the plotted maximum error equal to the report's, every plot's series named
+user looks for, the plotted maximum error equal to the report's, the nozzle error plotted
+during the passes with the report's maxima and the passes marked, the detections' labels
+shown only while their flames burn and refreshed, every plot's series named
 and in colours of their own (references lighter and thinner), the thermal camera as a
 colour-mapped temperature image with a frame at every look, the arm and the chassis in sync at
 each K as the report states it, and on the Rapier plant a chassis that rolls and pitches.
@@ -9,6 +11,7 @@ each K as the report states it, and on the Rapier plant a chassis that rolls and
     python3 tests/reference/check_recording.py RUN.rrd RUN.json
 """
 import json
+import re
 import subprocess
 import sys
 
@@ -27,7 +30,9 @@ REQUIRED = [
     "/log/mission",
     "/plots/joints",
     "/plots/nozzle",
-    "/plots/nozzle_error",
+    "/plots/nozzle_error/in_pass",
+    "/plots/nozzle_error/off_pass",
+    "/plots/passes",
     "/plots/joint_error",
     "/plots/torque",
     "/plots/chassis_error",
@@ -106,6 +111,49 @@ def check_plots(chunks):
                     sum(rgb(colors[i])) > sum(rgb(colors[j])), f"{plot}: {name} is not lighter"
 
 
+# The plotted nozzle error during the passes against the report's `arm_tracking.max_abs_mm`.
+NOZZLE_TOLERANCE_MM = 0.1
+
+
+def check_nozzle_error(chunks, report):
+    """The nozzle error in the passes is the report's: per axis its max |value| is the report's
+    `arm_tracking.max_abs_mm` (within 0.1 mm); the passes are marked (`/plots/passes`, series
+    "pass" 1 exactly where the in-pass series has values); the off-pass series has no values
+    in a pass; each breaks where it stops (a `Clear`)."""
+    def rows(entity):
+        out = []
+        for c in chunks:
+            if c.entity_path != entity:
+                continue
+            batch = c.to_record_batch()
+            if "Scalars:scalars" not in batch.schema.names:
+                continue
+            for t, v in zip(batch.column("sim_time").to_pylist(),
+                            batch.column("Scalars:scalars").to_pylist()):
+                out.append((seconds(t), v))
+        return sorted(out, key=lambda r: r[0])
+
+    in_pass = rows("/plots/nozzle_error/in_pass")
+    off_pass = rows("/plots/nozzle_error/off_pass")
+    names = column(chunks, "/plots/passes", "SeriesLines:names")[0][1]
+    k = names.index("pass")
+    marked = {round(t, 6) for t, v in rows("/plots/passes") if v[k] == 1.0}
+    want = report["arm_tracking"]["max_abs_mm"]
+    for i, axis in enumerate("xyz"):
+        got = max((abs(v[i]) for _, v in in_pass), default=0.0)
+        assert abs(got - want[axis]) <= NOZZLE_TOLERANCE_MM, \
+            f"nozzle error {axis} in the passes: plotted max {got} mm, report {want[axis]} mm"
+    times = {round(t, 6) for t, _ in in_pass}
+    assert times == marked, \
+        f"passes marked at {len(marked)} steps, the in-pass error at {len(times)}"
+    inside = [t for t, _ in off_pass if round(t, 6) in marked]
+    assert not inside, f"off-pass error plotted in a pass at {inside[:5]}"
+    clears = column(chunks, "/plots/nozzle_error/in_pass", "Clear:is_recursive")
+    if in_pass:
+        assert clears, "the in-pass series never breaks"
+    return want, len(times)
+
+
 def check_thermal(chunks, report):
     """The thermal image: colour-mapped (a thermal map, with its range), many temperatures in
     a frame, a frame at Home and at the Stage II look, and enough frames in the run."""
@@ -127,6 +175,61 @@ def check_thermal(chunks, report):
         assert any(abs(f - t) < 1e-9 for f in times), f"no frame at the Stage II look ({t} s)"
     if report["flames"]["detected_stage2"] > 0:
         assert column(chunks, "/world/points/F", "Points3D:positions")
+
+
+# A label on screen is logged again at least this often (s of simulated time).
+LABEL_REFRESH_S = 2.0
+# The entities that show detections, by the component that holds their items.
+DETECTIONS = {
+    "/camera/thermal/detections": "Boxes2D:centers",
+    "/world/points/F": "Points3D:positions",
+    "/world/points/hot_spots": "Points3D:positions",
+}
+
+
+def check_labels(chunks, report):
+    """The detections live with their flames: while an entity shows some, it is logged again
+    at least every 2 s of simulated time, with labels that give a temperature, and only while
+    the fire burns; when the fire is out at the end, every one of them is cleared."""
+    end = max(t for t, _ in series(chunks, "/plots/chassis_error"))
+    burning = series(chunks, "/plots/fire")
+    labelled = 0
+    for entity, component in DETECTIONS.items():
+        events = []  # (time, shown)
+        for c in chunks:
+            if c.entity_path != entity:
+                continue
+            batch = c.to_record_batch()
+            names = batch.schema.names
+            if "sim_time" not in names:
+                continue
+            times = [seconds(t) for t in batch.column("sim_time").to_pylist()]
+            if component in names:
+                for t, v in zip(times, batch.column(component).to_pylist()):
+                    if v is not None:
+                        events.append((t, len(v) > 0))
+            if "Clear:is_recursive" in names:
+                for t, v in zip(times, batch.column("Clear:is_recursive").to_pylist()):
+                    if v is not None:
+                        events.append((t, False))
+            label_column = component.split(":")[0] + ":labels"
+            if label_column in names:
+                for v in batch.column(label_column).to_pylist():
+                    for label in v or []:
+                        assert re.fullmatch(r"[FH]\d+ \d+ K", label), f"{entity}: label {label!r}"
+                        labelled += 1
+        events.sort()
+        for (t, shown), nxt in zip(events, events[1:] + [(end, None)]):
+            if not shown:
+                continue
+            assert nxt[0] - t <= LABEL_REFRESH_S + 1e-9, \
+                f"{entity}: shown at {t:.3f} s and not logged again until {nxt[0]:.3f} s"
+            near = [b for s, b in burning if abs(s - t) <= 0.011]
+            assert any(b > 0 for b in near), \
+                f"{entity}: shown at {t:.3f} s with no cell burning"
+        if report["flames"]["burning_cells"] == 0 and events:
+            assert not events[-1][1], f"{entity}: still shown at the end ({events[-1][0]:.3f} s)"
+    return labelled
 
 
 # The visual meshes the shipped URDF names (assets/, made by assets/generate_meshes.py).
@@ -191,12 +294,15 @@ def main():
     steps = len(series(chunks, "/plots/chassis_error"))
     assert steps == report["sim"]["steps"], (steps, report["sim"]["steps"])
     check_plots(chunks)
+    nozzle, pass_steps = check_nozzle_error(chunks, report)
     check_thermal(chunks, report)
+    check_labels(chunks, report)
     check_sync(chunks, report)
     check_chassis(chunks, report)
     check_assets(chunks)
     print(f"{rrd}: verified; {len(entities)} entities; max |e1| {max(e1):.6f} mm = report; "
-          f"{steps} plotted steps")
+          f"{steps} plotted steps; nozzle max in the passes = report "
+          f"({nozzle['x']:.3f}/{nozzle['y']:.3f}/{nozzle['z']:.3f} mm, {pass_steps} steps)")
 
 
 if __name__ == "__main__":
