@@ -17,7 +17,7 @@ trap 'rm -rf "$tmp"' EXIT
 {
   echo "# Ratings of the shipped powder by charge"
   echo
-  echo "Written by \`docs/ratings/by-charge.sh\` on commit $(git rev-parse --short HEAD) with $($bin --version)."
+  echo "Written by \`docs/ratings/by-charge.sh\` on commit $(git describe --always --dirty) with $($bin --version)."
   echo "\`firetwin rate --class both --trials 3\`, Rapier plant, every source of \`[variation]\` varied."
   echo "The 6 kg / 15 s unit is the calibration point: its class B rating is fitted (183B), its"
   echo "class A dose is chosen. Every other row is a prediction."
