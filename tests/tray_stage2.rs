@@ -77,13 +77,13 @@ fn after_a_lap_stage2_looks_once() {
 
 #[test]
 fn stage2_finds_and_attacks_what_burns_behind_the_near_rim_of_89b() {
-    // With a powder three and a half times less effective than the fitted one (the earlier
-    // hand-set class B dose, 0.15 kg/m², as an `[agent]` override) the sweeps leave 89B's
-    // near rim burning, where the station's look cannot see it. With an on-target valve the
-    // agent does not run while the chassis drives round to look.
+    // With a powder about five times less effective than the fitted one (0.2 kg/m², as an
+    // `[agent]` override) the sweeps leave 89B's near rim burning, where the station's look
+    // cannot see it. With an on-target valve the agent does not run while the chassis drives
+    // round to look.
     let m = tray_mission(
         89,
-        "valve = \"on_target\"\n[agent]\nextinguish_kg_m2 = 0.15\nhold_kg_m2 = 0.10",
+        "valve = \"on_target\"\n[agent]\nextinguish_kg_m2 = 0.2\nhold_kg_m2 = 0.133",
     );
     let mut plant = MissionPlant::build(&m, PlantKind::Model).unwrap();
     let out = plant.run(&m, &mut Quiet);
