@@ -69,4 +69,5 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;
+pub mod toml_text;
 pub mod trials;

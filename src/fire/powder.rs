@@ -9,10 +9,10 @@
 //! [`AgentEffect`], which this file fills per fire class.
 
 use serde::{Deserialize, Serialize};
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::{AgentEffect, FireClass};
+use crate::toml_text::{key_span, line_column};
 
 /// The ABC powder shipped with firetwin (`powders/abc.toml`), used when a powder scenario
 /// names none.
@@ -138,13 +138,13 @@ impl Powder {
     pub fn parse(file: &Path, text: &str) -> Result<Powder, PowderError> {
         let powder: Powder = toml::from_str(text).map_err(|e| PowderError {
             file: file.to_path_buf(),
-            at: e.span().map(|s| line_col(text, s.start)),
+            at: e.span().map(|s| line_column(text, s.start)),
             message: e.message().to_string(),
         })?;
         if let Err((key, message)) = powder.check() {
             return Err(PowderError {
                 file: file.to_path_buf(),
-                at: key_span(text, &key).map(|s| line_col(text, s.start)),
+                at: key_span(text, &key).map(|s| line_column(text, s.start)),
                 message: format!("{key}: {message}"),
             });
         }
@@ -309,29 +309,6 @@ impl std::fmt::Display for Standing {
             ),
         }
     }
-}
-
-/// Line and column (1-based) of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before
-        .rfind('\n')
-        .map_or(before.len(), |n| before.len() - n - 1)
-        + 1;
-    (line, column)
-}
-
-/// The span of `key` (dotted, one table level) in powder `text`, if it is written there.
-fn key_span(text: &str, key: &str) -> Option<Range<usize>> {
-    let (table, leaf) = key.rsplit_once('.').unwrap_or(("", key));
-    let doc = toml_edit::Document::parse(text).ok()?;
-    let item = if table.is_empty() {
-        doc.as_table().get(leaf)?
-    } else {
-        doc.as_table().get(table)?.as_table_like()?.get(leaf)?
-    };
-    item.span()
 }
 
 #[cfg(test)]

@@ -659,20 +659,7 @@ pub const SAME_SETTING: [(&str, &str); 3] = [
     ),
 ];
 
-/// Where the dotted `key` (`time.control_period_s`) is written in `text`: the key's byte
-/// range, if the text sets it (as a table's key, a dotted key or in an inline table).
-pub fn key_span(text: &str, key: &str) -> Option<Range<usize>> {
-    let doc = toml_edit::Document::parse(text).ok()?;
-    let mut table = doc.as_item().as_table_like()?;
-    let mut parts = key.split('.').peekable();
-    while let Some(part) = parts.next() {
-        if parts.peek().is_none() {
-            return table.key(part)?.span();
-        }
-        table = table.get(part)?.as_table_like()?;
-    }
-    None
-}
+pub use crate::toml_text::key_span;
 
 impl Scenario {
     /// An error about the dotted `key`, at the line and column where `text` sets it; `None`
@@ -802,9 +789,8 @@ fn invalid(file: &Path, text: &str, span: Option<Range<usize>>, message: String)
 fn locate(text: &str, offset: usize) -> (Position, Option<String>) {
     let offset = offset.min(text.len());
     let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
+    let (line, column) = crate::toml_text::line_column(text, offset);
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let column = before[line_start..].chars().count() + 1;
     let line_text = text[line_start..].lines().next().unwrap_or("");
     let key = line_text
         .split_once('=')
