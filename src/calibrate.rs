@@ -103,8 +103,11 @@ pub fn parse_label(label: &str) -> Result<Vec<(FireClass, u32)>, String> {
     Ok(out)
 }
 
-/// The powder the scenario uses, with its text (to edit, keeping its comments).
-fn scenario_powder(path: &Path) -> Result<(Powder, String), CalibrateError> {
+/// The scenario's extinguisher and the powder it uses, with the powder's text (to edit,
+/// keeping its comments).
+fn scenario_powder(
+    path: &Path,
+) -> Result<(crate::scenario::Extinguisher, Powder, String), CalibrateError> {
     let scenario = Scenario::load(path).map_err(|e| CalibrateError::Refused(e.to_string()))?;
     if scenario.extinguisher.agent != crate::fire::AgentKind::Powder {
         return Err(CalibrateError::Refused(format!(
@@ -113,8 +116,9 @@ fn scenario_powder(path: &Path) -> Result<(Powder, String), CalibrateError> {
             scenario.extinguisher.agent
         )));
     }
-    match &scenario.extinguisher.powder {
-        None => Ok((Powder::shipped(), SHIPPED_ABC.to_string())),
+    let ext = scenario.extinguisher;
+    match &ext.powder {
+        None => Ok((ext.clone(), Powder::shipped(), SHIPPED_ABC.to_string())),
         Some(given) => {
             let file = crate::scenario::resolve(path, given.get_ref());
             let text = std::fs::read_to_string(&file).map_err(|source| CalibrateError::Io {
@@ -123,7 +127,7 @@ fn scenario_powder(path: &Path) -> Result<(Powder, String), CalibrateError> {
             })?;
             let powder =
                 Powder::parse(&file, &text).map_err(|e| CalibrateError::Refused(e.to_string()))?;
-            Ok((powder, text))
+            Ok((ext.clone(), powder, text))
         }
     }
 }
@@ -131,7 +135,7 @@ fn scenario_powder(path: &Path) -> Result<(Powder, String), CalibrateError> {
 /// Runs the calibration. Nothing is written here; [`write_powder`] writes the result.
 pub fn calibrate(req: &Request, progress: &dyn Fn(&str)) -> Result<Fit, CalibrateError> {
     let label = parse_label(req.label).map_err(CalibrateError::Refused)?;
-    let (mut powder, text) = scenario_powder(req.scenario)?;
+    let (ext, mut powder, text) = scenario_powder(req.scenario)?;
     let scratch = tempfile::tempdir().map_err(|source| CalibrateError::Io {
         file: std::env::temp_dir(),
         source,
@@ -272,9 +276,6 @@ pub fn calibrate(req: &Request, progress: &dyn Fn(&str)) -> Result<Fit, Calibrat
             )));
         }
     }
-    let ext = Scenario::load(req.scenario)
-        .map_err(|e| CalibrateError::Refused(e.to_string()))?
-        .extinguisher;
     let calibration = Calibration {
         label: label
             .iter()

@@ -836,19 +836,23 @@ fn equal_dose_dwell(fastest: &[Sweep], turns: &[Quintic], areas: &[f64], budget:
         return min;
     }
     // Σ max(min_k, c·A_k) rises with c: bisect c until the sweeps fill the time.
-    let (mut lo, mut hi) = (
-        0.0,
-        available / areas.iter().cloned().fold(f64::MIN_POSITIVE, f64::max),
-    );
+    let c_max = available / areas.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
+    let (c, _) = bisect(0.0, c_max, |c| at(c).iter().sum::<f64>() > available);
+    at(c)
+}
+
+/// The bracket [lo, hi] around where `above(x)` turns true, false at `lo` and true at `hi`
+/// (a predicate that does so once in the interval), after 60 halvings.
+fn bisect(mut lo: f64, mut hi: f64, above: impl Fn(f64) -> bool) -> (f64, f64) {
     for _ in 0..60 {
-        let c = 0.5 * (lo + hi);
-        if at(c).iter().sum::<f64>() > available {
-            hi = c;
+        let mid = 0.5 * (lo + hi);
+        if above(mid) {
+            hi = mid;
         } else {
-            lo = c;
+            lo = mid;
         }
     }
-    at(lo)
+    (lo, hi)
 }
 
 /// Times the sweeps at `scale` of the scenario's nozzle speed (accelerations × scale²), with
@@ -917,15 +921,9 @@ fn time_sweeps(
         if let Some(target) = dwell.and_then(|d| d.get(k)).copied() {
             if travel > 0.0 && profile_at(fastest).duration() < target {
                 // The duration falls as ω rises up to the fastest: bisect for the target.
-                let (mut lo, mut hi) = (1e-6 * fastest, fastest);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if profile_at(mid).duration() > target {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
+                let (_, hi) = bisect(1e-6 * fastest, fastest, |w| {
+                    profile_at(w).duration() <= target
+                });
                 omega = hi;
             }
         }
