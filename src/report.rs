@@ -146,6 +146,11 @@ pub struct PlanSpeeds {
     /// The limit a faster plan would break (absent: none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slowed_by: Option<String>,
+    /// `[stage1] pace = "discharge"`: the valve time from the first pass to the last K (s)
+    /// the lap was slowed to, the discharge less the top spray and its blend (absent: not
+    /// paced, or already as long).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paced_valve_s: Option<f64>,
     /// The fast plan: each pass's offset from abeam its face's middle (chassis time, s), and
     /// the range the arm's reach allowed.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -438,6 +443,7 @@ impl Report {
                 chassis_speed_mps: mission.stage1.speed_mps(),
                 nozzle_speed_mps: mission.stage1.nozzle_speed_mps(),
                 slowed_by: mission.stage1.slowed_by().map(str::to_string),
+                paced_valve_s: mission.stage1.paced_valve_s(),
             },
             timing_s: Timing {
                 stage1,
@@ -584,7 +590,19 @@ impl Report {
                 .unwrap_or_default()
         );
         let plan = &self.plan;
-        if plan.time_scale < 1.0 || plan.slowed_by.is_some() {
+        if let Some(valve_s) = plan.paced_valve_s {
+            let _ = writeln!(
+                out,
+                "plan: paced to the discharge at {:.3} of the scenario's speeds (chassis {:.3} m/s, nozzle {:.3} m/s): the valve runs {valve_s:.3} s from the first pass to K5, then the top spray{}",
+                plan.time_scale,
+                plan.chassis_speed_mps,
+                plan.nozzle_speed_mps,
+                plan.slowed_by
+                    .as_deref()
+                    .map(|why| format!("; no faster, {why}"))
+                    .unwrap_or_default()
+            );
+        } else if plan.time_scale < 1.0 || plan.slowed_by.is_some() {
             let _ = writeln!(
                 out,
                 "plan: slowed to {:.3} of the scenario's speeds (chassis {:.3} m/s, nozzle {:.3} m/s): faster, {}",

@@ -27,9 +27,9 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3, Vector4
 use crate::control_loop::{LoopConfig, Plant};
 use crate::fire::{AgentEffect, FireModel, TestFire};
 use crate::modelsim::{DisturbanceSignal, ModelPlant};
-use crate::plan::{AttackPlan, ChassisMotion, Cone, PlanKind, Stage1Config, Stage1Plan};
+use crate::plan::{AttackPlan, ChassisMotion, Cone, Pace, PlanKind, Stage1Config, Stage1Plan};
 use crate::robot::RobotModel;
-use crate::scenario::{Scenario, ScenarioError, ValidParts, ValidScenario};
+use crate::scenario::{Scenario, ScenarioError, ValidParts, ValidScenario, ValveMode};
 use aim::aim_at;
 pub use observer::{Observer, Quiet, StepView};
 pub use outcome::{Ending, Outcome, SurfaceTally};
@@ -85,6 +85,18 @@ pub struct Mission {
     pub flow_kg_s: f64,
     /// What this run drew of the scenario's `[variation]`.
     pub draw: crate::scenario::Draw,
+}
+
+/// How long the top spray after a lap keeps the valve open past the last K: its blend from the
+/// carry pose (the paper's plan; the plans for time end their last return in its aim) and the
+/// spray itself.
+fn top_spray_segment_s(scenario: &Scenario) -> f64 {
+    let sp = &scenario.spray;
+    let blend_s = match scenario.stage1.plan {
+        PlanKind::Paper => sp.blend_s.get(),
+        PlanKind::Fast | PlanKind::Horseshoe => 0.0,
+    };
+    blend_s + sp.top_spray_s.get()
 }
 
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
@@ -162,12 +174,37 @@ impl Mission {
         chassis_path.speed_mps = scenario.chassis.speed_mps.get();
         let mut pass = scenario.arm.pass;
         pass.speed_mps = scenario.arm.nozzle_speed_mps.get();
+        // Paced: the charge lasts from the first pass to the end of the top spray.
+        let discharge_s = scenario.extinguisher.discharge_time_s.get();
+        let top_spray_s = top_spray_segment_s(&scenario);
+        let paced_valve_s = match scenario.stage1.pace {
+            Pace::Fixed => None,
+            Pace::Discharge if scenario.extinguisher.valve != ValveMode::Continuous => {
+                return Err(invalid(
+                    file,
+                    "stage1.pace = \"discharge\" paces a continuous valve (extinguisher.valve = \
+                     \"continuous\"): an on-target valve's agent lasts the passes, not the lap",
+                ))
+            }
+            Pace::Discharge if discharge_s > top_spray_s => Some(discharge_s - top_spray_s),
+            Pace::Discharge => {
+                return Err(invalid(
+                    file,
+                    format!(
+                        "stage1.pace = \"discharge\": the {discharge_s} s discharge \
+                         (extinguisher.discharge_time_s) leaves no time for a lap before the \
+                         top spray ({top_spray_s} s with its blend)"
+                    ),
+                ))
+            }
+        };
         let stage_config = Stage1Config {
             chassis: chassis_path,
             pass,
             layout: scenario.stage1,
             payload_kg: scenario.robot.payload_kg.get(),
             gravity_mps2: scenario.gravity_mps2,
+            paced_valve_s,
             ..defaults
         };
         let plan_err = |source| MissionError::Plan {

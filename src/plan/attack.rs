@@ -133,6 +133,12 @@ impl AttackPlan {
         k[k.len() - 1].t - k[0].t
     }
 
+    /// The valve time from the first pass to the last K a lap was paced to (`[stage1] pace =
+    /// "discharge"`), when pacing slowed it; None over a tray.
+    pub fn paced_valve_s(&self) -> Option<f64> {
+        self.lap().and_then(|p| p.paced_valve_s)
+    }
+
     /// End of Stage I's segment (the last K point).
     pub fn t_last_k(&self) -> f64 {
         self.k()[self.k().len() - 1].t

@@ -40,8 +40,8 @@ pub use nozzle::{NozzlePass, PassConfig, PassPath};
 pub use path::{ChassisPath, PathPoint, Segment, SegmentKind, SideSpan};
 pub use profile::SpeedProfile;
 pub use stage1::{
-    ArmPhase, ArmSample, ChassisStart, Landmark, LayoutConfig, PassOffset, PassSides, PlanKind,
-    SideTiming, Stage1Config, Stage1Plan,
+    ArmPhase, ArmSample, ChassisStart, Landmark, LayoutConfig, Pace, PassOffset, PassSides,
+    PlanKind, SideTiming, Stage1Config, Stage1Plan,
 };
 pub use tray::{Cone, TrayPlan};
 pub use turret_blend::TurretBlends;

@@ -130,6 +130,26 @@ pub enum PassSides {
     LongSides,
 }
 
+/// How fast the lap runs (scenario `[stage1] pace`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Pace {
+    /// At the scenario's speeds (the paper's: 0.88 m/s and 1.4 m/s, chosen for 20A in 15 s),
+    /// whatever the crib and the extinguisher.
+    #[default]
+    Fixed,
+    /// Slowed as a whole (never sped up) until the charge lasts from the first pass, where
+    /// the continuous valve opens, to the end of the top spray: the charge spread over the
+    /// crib, as an operator paces an attack to the unit in hand, so that a smaller crib takes
+    /// more agent per square metre. A lap that lasts that long already keeps the scenario's
+    /// speeds. Stage II then has no agent in reserve, and the total counted from K1 runs past
+    /// the discharge by the first pass's start. Over a tray it changes nothing: the sweeps
+    /// already fill the discharge.
+    Discharge,
+}
+
 /// `[stage1]`: the plan's timeline and the fast plan's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
@@ -145,6 +165,8 @@ pub struct LayoutConfig {
     pub turret_blends: TurretBlends,
     /// The paper's plan: which sides get a pass.
     pub passes: PassSides,
+    /// How fast the lap runs: at the scenario's speeds, or paced to the discharge.
+    pub pace: Pace,
     /// Horseshoe: how long each end-face sweep lasts (s).
     pub end_spray_s: f64,
     /// Horseshoe: how far beyond the end face the nozzle sweeps (m).
@@ -169,6 +191,7 @@ impl Default for LayoutConfig {
             reach_margin_m: PASS_LEAD_MARGIN_M,
             turret_blends: TurretBlends::default(),
             passes: PassSides::default(),
+            pace: Pace::default(),
             // The horseshoe's sweeps: chosen inputs, picked on the 20A Rapier run from a grid
             // (docs/horseshoe.md); not derived.
             end_spray_s: 0.5,
@@ -276,6 +299,10 @@ pub struct Stage1Config {
     pub gravity_mps2: f64,
     /// A crib's end faces' bottom and top (m; the horseshoe's end-face sprays aim at them).
     pub crib_faces_z_m: Option<[f64; 2]>,
+    /// With `[stage1] pace = "discharge"`: how long the valve may run from its first opening
+    /// (the first pass's start) to the last K (s); the plan is slowed until that lasts this,
+    /// if it is shorter. None: not paced.
+    pub paced_valve_s: Option<f64>,
 }
 
 impl Stage1Config {
@@ -297,6 +324,7 @@ impl Default for Stage1Config {
             payload_kg: 0.0,
             gravity_mps2: crate::robot::GRAVITY,
             crib_faces_z_m: None,
+            paced_valve_s: None,
         }
     }
 }
@@ -358,6 +386,38 @@ pub(crate) fn time_scaled<P>(
         }
     }
     Ok((slow, Some(limit)))
+}
+
+/// Fixed-point steps of [`paced`]; each takes the error in the paced time down by the share
+/// the corners' transition lengths (∝ v²) add to it, well under 1 %.
+const PACE_STEPS: usize = 6;
+
+/// `plan`, slowed as a whole until the time from its first pass's start (where a continuous
+/// valve opens) to the last K lasts `valve_s`; unchanged when it lasts that already or
+/// longer. The plan's durations scale as 1/scale but for the corner transitions, whose
+/// lengths follow v²: a few fixed-point steps take that up. A slower plan keeps every rate
+/// and torque limit the faster one kept (rates scale with the scale, accelerations with its
+/// square), down to [`MIN_TIME_SCALE`].
+fn paced(
+    mut plan: Stage1Plan,
+    valve_s: f64,
+    at: impl Fn(f64) -> Result<Stage1Plan, PlanError>,
+) -> Result<Stage1Plan, PlanError> {
+    let lasts = |p: &Stage1Plan| p.k[4].t - p.first_opening();
+    if lasts(&plan) >= valve_s {
+        return Ok(plan);
+    }
+    for _ in 0..PACE_STEPS {
+        let scale = (plan.time_scale * lasts(&plan) / valve_s).max(MIN_TIME_SCALE);
+        let slowed_by = plan.slowed_by.take();
+        plan = at(scale)?;
+        plan.slowed_by = slowed_by;
+        if scale == MIN_TIME_SCALE || (lasts(&plan) - valve_s).abs() < 1e-4 {
+            break;
+        }
+    }
+    plan.paced_valve_s = Some(valve_s);
+    Ok(plan)
 }
 
 /// Sampling step of the pre-run check of the arm reference.
@@ -549,6 +609,9 @@ pub struct Stage1Plan {
     pub nozzle_speed_mps: f64,
     /// Why the plan is slower than the scenario asks: the limit a faster plan would break.
     pub slowed_by: Option<String>,
+    /// The valve time from the first pass to the last K the plan was paced to (`[stage1]
+    /// pace = "discharge"`), when pacing slowed it.
+    pub paced_valve_s: Option<f64>,
     pub chassis: ChassisTrajectory,
     pub passes: [NozzlePass; 4],
     pub timing: [SideTiming; 4],
@@ -819,7 +882,10 @@ impl Stage1Plan {
         let at = |scale: f64| Self::timed(model, footprint, config, &path, &pass_paths, scale);
         let (mut plan, slowed_by) = time_scaled(at)?;
         plan.slowed_by = slowed_by;
-        Ok(plan)
+        match config.paced_valve_s {
+            Some(valve_s) => paced(plan, valve_s, at),
+            None => Ok(plan),
+        }
     }
 
     /// The plan with every speed of the scenario scaled by `scale` ≤ 1 (the chassis' and the
@@ -1076,6 +1142,7 @@ impl Stage1Plan {
             speed_mps: v,
             nozzle_speed_mps: nozzle.iter().copied().fold(0.0, f64::max),
             slowed_by: None,
+            paced_valve_s: None,
             chassis,
             passes,
             timing,
@@ -1397,6 +1464,15 @@ impl Stage1Plan {
 
     pub fn duration(&self) -> f64 {
         self.chassis.duration()
+    }
+
+    /// When the plan first asks the valve open: the start of the first pass it sprays.
+    pub fn first_opening(&self) -> f64 {
+        self.timing
+            .iter()
+            .filter(|t| t.sprayed)
+            .map(|t| t.t_pass_start)
+            .fold(self.k[4].t, f64::min)
     }
 
     /// The same plan with the chassis running on `extra_m` further at cruise speed before it
