@@ -149,26 +149,26 @@ fn assert_ladder(plant: PlantKind, passes: &[&str]) {
 
 #[test]
 fn the_standard_s_ladder_gives_pinned_verdicts_on_the_model_plant() {
-    // A regression pin, measured 2026-12-25 with the powder fitted on 183B (with every source
-    // of [variation] varied, 233B falls by the rule; with nothing varied it stands): 21A 233B.
+    // A regression pin, measured 2026-12-25 with the powder calibrated on 27A 183B (on the
+    // paced unit; this scenario's laps keep the paper's speeds): 43A 183B with nothing varied.
     assert_ladder(
         PlantKind::Model,
         &[
-            "5A", "8A", "13A", "21A", "8B", "13B", "21B", "34B", "55B", "70B", "89B", "113B",
-            "144B", "183B", "233B",
+            "5A", "8A", "13A", "21A", "27A", "34A", "43A", "8B", "13B", "21B", "34B", "55B", "70B",
+            "89B", "113B", "144B", "183B",
         ],
     );
 }
 
 #[test]
 fn the_standard_s_ladder_gives_pinned_verdicts_on_the_physics_plant() {
-    // A regression pin, measured 2026-12-25 with the powder fitted on 183B: 27A 233B with
-    // nothing varied (27A passes in 15.638 s, over the 15 s discharge).
+    // A regression pin, measured 2026-12-25 with the powder calibrated on 27A 183B: 43A 183B
+    // with nothing varied, as on the model plant (27A and up pass over the 15 s discharge).
     assert_ladder(
         PlantKind::Physics,
         &[
-            "5A", "8A", "13A", "21A", "27A", "8B", "13B", "21B", "34B", "55B", "70B", "89B",
-            "113B", "144B", "183B", "233B",
+            "5A", "8A", "13A", "21A", "27A", "34A", "43A", "8B", "13B", "21B", "34B", "55B", "70B",
+            "89B", "113B", "144B", "183B",
         ],
     );
 }

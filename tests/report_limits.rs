@@ -82,7 +82,7 @@ fn the_report_says_when_the_fire_went_out() {
         .expect("a fire put out has its time");
     assert!(out > 0.0 && out <= r["timing_s"]["total"].as_f64().unwrap());
     assert!(text.contains("fire out "), "{text}");
-    let (r, _) = report(&["scenarios/iso11601_89a.toml", "--plant", "model"]);
+    let (r, _) = report(&["scenarios/class_233b.toml", "--plant", "model"]);
     assert_eq!(r["verdict"], "fail");
     assert!(r["fire_out_s"].is_null());
 }

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Writes docs/ratings/by-charge.md: the shipped powder's ratings for 2, 6, 9 and 12 kg units,
 # `firetwin rate --class both --trials 3` on the Rapier plant, every source of [variation]
-# varied. 6 kg / 15 s is the calibration point (class B fitted on its 183B); the other charges
-# are predictions: nothing was tuned per charge. Takes about 20-30 minutes on 2 cores.
+# varied, from scenarios/unit_6kg.toml (the rated unit: class A laps paced to the discharge)
+# with the charge and discharge time changed. 6 kg / 15 s is the calibration point (the powder
+# fitted on its 27A 183B); the other charges are predictions: nothing was tuned per charge.
+# Takes about 20-30 minutes on 2 cores.
 #
 # Discharge times (chosen, typical of stored-pressure ABC units' datasheets; EN 3-7's
 # minimums rise with the rating and sources disagree on the steps): 2 kg 10 s, 6 kg 15 s,
@@ -19,8 +21,9 @@ trap 'rm -rf "$tmp"' EXIT
   echo
   echo "Written by \`docs/ratings/by-charge.sh\` on commit $(git describe --always --dirty) with $($bin --version)."
   echo "\`firetwin rate --class both --trials 3\`, Rapier plant, every source of \`[variation]\` varied."
-  echo "The 6 kg / 15 s unit is the calibration point: its class B rating is fitted (183B), its"
-  echo "class A dose is chosen. Every other row is a prediction."
+  echo "From \`scenarios/unit_6kg.toml\` (class A laps paced to the discharge) with the charge and"
+  echo "discharge time changed. The 6 kg / 15 s unit is the calibration point: the powder is fitted"
+  echo "on its label, 27A 183B. Every other row is a prediction."
   echo
   echo "| charge | discharge | rating (two of three) | point estimate (90 %) | powder |"
   echo "|---|---|---|---|---|"
@@ -30,7 +33,7 @@ for pair in "2 10" "6 15" "9 18" "12 22"; do
   scenario="$tmp/unit_${1}kg.toml"
   sed -e "s/^charge_kg = .*/charge_kg = $1.0/" \
       -e "s/^discharge_time_s = .*/discharge_time_s = $2.0/" \
-      -e "s#\"\.\./#\"$PWD/#g" scenarios/class_20a.toml > "$scenario"
+      -e "s#\"\.\./#\"$PWD/#g" scenarios/unit_6kg.toml > "$scenario"
   "$bin" rate "$scenario" --class both --trials 3 --quiet --out "$tmp/rate_$1.json" > /dev/null
   python3 - "$tmp/rate_$1.json" "$1" "$2" >> "$tmp/table.md" <<'PY'
 import json, sys

@@ -75,7 +75,7 @@ pub enum Command {
     /// Fit the powder's knock-down doses so that the scenario's extinguisher earns one real
     /// label ("27A 183B"), and write the powder file with the range that earns it.
     #[command(
-        after_help = "Example:\n  firetwin calibrate scenarios/class_233b.toml --label \"183B\" --trials 3 --out my_powder.toml"
+        after_help = "Example:\n  firetwin calibrate scenarios/unit_6kg.toml --label \"27A 183B\" --trials 3 --out my_powder.toml"
     )]
     Calibrate(calibrate::Args),
     /// Identify the tracked chassis' slip model from steady circles on the Rapier plant.
