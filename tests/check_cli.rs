@@ -99,6 +99,7 @@ fn the_shipped_scenarios_pass_and_the_junit_file_has_one_testcase_per_scenario_a
         "class_5a",
         "class_8b",
         "iso11601_89a",
+        "unit_6kg",
     ] {
         want.push((format!("scenarios/{s}.toml"), "model".to_string()));
     }
