@@ -1,7 +1,7 @@
 //! The fault matrix: each fault injected from the scenario into the class 20A run,
 //! on the Rapier plant (the default) except the disturbance at its bounds, which only the
 //! model-only plant has, and the camera's dropout, which needs a run whose Stage II has work
-//! (the model-only one's; on the Rapier plant nothing burns after Stage I).
+//! (the model-only one's with a weaker powder; on the Rapier plant nothing burns after Stage I).
 //! Every run completes with a verdict and a reason, the report and the recording hold no NaN
 //! or infinity, and the verdict is the one this table expects (with the reason it expects).
 
@@ -28,6 +28,11 @@ fn variant(dir: &Path, name: &str, edit: &dyn Fn(String) -> String) -> PathBuf {
 fn appended(extra: &'static str) -> impl Fn(String) -> String + Send + Sync {
     move |t| format!("{t}\n{extra}")
 }
+
+/// A powder half as effective on the crib as the fitted one (0.25 kg/m², the value class A
+/// was given before the powder was fitted on 27A 183B), as an `[agent]` override: with it a
+/// cell of the -x end survives Stage I on the model-only plant, so Stage II has work.
+const WEAKER_POWDER: &str = "[agent]\nextinguish_kg_m2 = 0.25\nhold_kg_m2 = 0.15\n";
 
 /// Every number of the report is finite; `null` only where the report means "none".
 fn assert_finite(v: &serde_json::Value, at: &str) {
@@ -135,10 +140,11 @@ fn cases() -> Vec<Case> {
             shows: &[],
         },
         Case {
-            // The clean model-only run, the camera dropout's reference: Stage II has a flame.
+            // The clean model-only run with the weaker powder, the camera dropout's reference:
+            // Stage II has a flame.
             name: "clean_model_only",
             plant: "model",
-            edit: Box::new(|t: String| t),
+            edit: Box::new(appended(WEAKER_POWDER)),
             verdict: "pass",
             reason: "fire out",
             shows: &[("flames.detected_stage2", 1.0)],
@@ -151,7 +157,7 @@ fn cases() -> Vec<Case> {
             // used, 5.79 clean) and Stage II takes 4.07 s (3.55 clean; measured 2026-12-25).
             name: "camera_dropout",
             plant: "model",
-            edit: Box::new(appended("[camera]\ndropout_prob = 0.3\n")),
+            edit: Box::new(|t: String| format!("{t}\n{WEAKER_POWDER}[camera]\ndropout_prob = 0.3\n")),
             verdict: "pass",
             reason: "fire out",
             shows: &[
@@ -161,15 +167,17 @@ fn cases() -> Vec<Case> {
             ],
         },
         Case {
-            // The valve opens 1 s late: side 1's pass goes dry; Stage II's two stops use all
-            // but 30 g of the charge and the +y side keeps 7 cells burning.
+            // The valve opens 1 s late: side 1's pass goes dry; with the weaker powder Stage
+            // II's two stops use all but 30 g of the charge and the +y side keeps 7 cells
+            // burning (the fitted powder puts the fire out even so).
             name: "valve_one_second_late",
             plant: "physics",
             edit: Box::new(|t: String| {
                 t.replace(
                     "discharge_time_s = 15.0",
                     "discharge_time_s = 15.0\nvalve_delay_s = 1.0",
-                )
+                ) + "\n"
+                    + WEAKER_POWDER
             }),
             verdict: "fail",
             reason: "still burning",

@@ -170,3 +170,33 @@ fn calibrate_refuses_a_label_out_of_reach_and_writes_nothing() {
     assert!(err.contains("not a rung"), "{err}");
     assert!(!out_file.exists());
 }
+
+/// A regression check on the calibration, not a validation: the shipped powder, on the unit it
+/// was fitted on (`scenarios/unit_6kg.toml`, Rapier plant, 3 trials, every source varied, as
+/// `[calibration]` records), earns its label at the boundary rungs by the standard's
+/// two-of-three rule: 27A stands and 34A falls, 183B stands and 233B falls. It fails when a plan
+/// rule, a variation magnitude or the fire model moves without the powder being calibrated
+/// again.
+#[test]
+fn the_shipped_powder_earns_its_label_on_the_unit_it_was_fitted_on() {
+    use firetwin::fire::FireClass;
+    use firetwin::mission::physics::PlantKind;
+    use firetwin::rate::{ladder, Rate, RungVerdict};
+    let unit = repo_path("scenarios/unit_6kg.toml");
+    for (class, ratings) in [(FireClass::A, [27, 34]), (FireClass::B, [183, 233])] {
+        let rungs = ladder(&[class], Some(&ratings)).unwrap();
+        let rate = Rate::new(&unit, rungs, PlantKind::Physics, 3, true).unwrap();
+        let result = rate.run(2, &indicatif::ProgressBar::hidden()).unwrap();
+        let rules: Vec<(String, RungVerdict)> = result
+            .rungs
+            .iter()
+            .map(|r| (r.fire.clone(), r.rule))
+            .collect();
+        println!("{class}: {rules:?}");
+        assert_eq!(
+            rules.iter().map(|(_, v)| *v).collect::<Vec<_>>(),
+            [RungVerdict::Pass, RungVerdict::Fail],
+            "{class}: {rules:?}"
+        );
+    }
+}

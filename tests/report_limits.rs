@@ -27,35 +27,58 @@ fn limit<'a>(r: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
         .unwrap_or_else(|| panic!("no limit {name}: {}", r["limits"]))
 }
 
-/// The model-only 20A passes by the standard, but its total (15.374 s, measured 2026-12-25)
-/// runs past the 15 s discharge and θ1 peaks at 1.84 of its 1.8 rad/s: not within spec.
+/// Two runs that pass by the standard and are not within spec (measured 2026-12-25): the
+/// paced 6 kg unit on 27A, whose total counted from K1 (16.02 s) runs past the 15 s discharge
+/// by design, and the paper's 20A on the Rapier plant, whose chassis (0.921 of 0.88 m/s) and
+/// nozzle (1.507 of 1.4 m/s) peak over their rated speeds.
 #[test]
 fn a_run_over_its_limits_passes_the_standard_but_is_not_within_spec() {
-    let (r, text) = report(&["scenarios/class_20a.toml", "--plant", "model"]);
-    assert_eq!(r["verdict"], "pass");
-    assert_eq!(r["within_spec"], false);
-    let total = limit(&r, "total (Stage I + Stage II) against the discharge");
-    assert_eq!(total["ok"], false);
-    assert_eq!(total["peak"], r["timing_s"]["total"]);
-    assert_eq!(total["limit"], r["timing_s"]["discharge"]);
-    let theta1 = limit(&r, "θ1 rate");
-    assert_eq!(theta1["ok"], false);
-    assert_eq!(theta1["peak"], r["peaks"]["joint_rate_rps"][0]);
-    for name in [
-        "total (Stage I + Stage II) against the discharge",
-        "θ1 rate",
-    ] {
-        let line = text
-            .lines()
-            .find(|l| l.trim_start().starts_with(name))
-            .unwrap_or_else(|| panic!("{name} not in {text}"));
-        assert!(line.contains("OVER"), "{line}");
+    let over = [
+        (
+            ["scenarios/unit_6kg.toml", "--plant", "model"],
+            vec![(
+                "total (Stage I + Stage II) against the discharge",
+                ("timing_s", "total"),
+                ("timing_s", "discharge"),
+            )],
+        ),
+        (
+            ["scenarios/class_20a.toml", "--plant", "physics"],
+            vec![
+                (
+                    "chassis ground speed",
+                    ("peaks", "chassis_speed_mps"),
+                    ("peaks", "chassis_speed_limit_mps"),
+                ),
+                (
+                    "nozzle speed in the passes",
+                    ("peaks", "nozzle_pass_speed_mps"),
+                    ("peaks", "nozzle_speed_limit_mps"),
+                ),
+            ],
+        ),
+    ];
+    for (args, broken) in over {
+        let (r, text) = report(&args);
+        assert_eq!(r["verdict"], "pass", "{args:?}");
+        assert_eq!(r["within_spec"], false, "{args:?}");
+        for (name, (ps, pk), (ls, lk)) in broken {
+            let l = limit(&r, name);
+            assert_eq!(l["ok"], false, "{args:?}: {name}");
+            assert_eq!(l["peak"], r[ps][pk], "{args:?}: {name}");
+            assert_eq!(l["limit"], r[ls][lk], "{args:?}: {name}");
+            let line = text
+                .lines()
+                .find(|l| l.trim_start().starts_with(name))
+                .unwrap_or_else(|| panic!("{name} not in {text}"));
+            assert!(line.contains("OVER"), "{line}");
+        }
+        assert!(text.contains("within spec: NO"), "{text}");
+        // Every limit that holds is not flagged.
+        let ok = limit(&r, "θ2 torque");
+        assert_eq!(ok["ok"], true);
+        assert!(!text.contains("θ2 torque"), "{text}");
     }
-    assert!(text.contains("within spec: NO"), "{text}");
-    // Every limit that holds is not flagged.
-    let ok = limit(&r, "θ2 torque");
-    assert_eq!(ok["ok"], true);
-    assert!(!text.contains("θ2 torque"), "{text}");
 }
 
 /// The horseshoe is planned below its rated speeds so that its measured peaks stay within

@@ -192,15 +192,15 @@ fn a_verdict_or_reason_other_than_expected_is_outside() {
         assert_eq!(rows[0].status, want, "{ran:?}");
     }
     // A fail that now passes is outside too, on the good side.
-    let (_, expect55) = shipped()
+    let (_, expect_fail) = shipped()
         .into_iter()
-        .find(|(n, p)| n.ends_with("class_55a.expect.toml") && p.plant == PlantKind::Model)
+        .find(|(n, p)| n.ends_with("class_233b.expect.toml") && p.plant == PlantKind::Model)
         .unwrap();
-    let Ran::Report { json, .. } = report_with(&expect55, |_, v| v) else {
+    let Ran::Report { json, .. } = report_with(&expect_fail, |_, v| v) else {
         unreachable!()
     };
     let rows = check::compare(
-        &expect55,
+        &expect_fail,
         &Ran::Report {
             verdict: "pass".into(),
             reason: "fire out".into(),
