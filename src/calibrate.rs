@@ -15,6 +15,7 @@ use crate::fire::{
     Calibration, FireClass, FittedParameter, Powder, KNOCKDOWN_BOUNDS_KG_M2, SHIPPED_ABC,
 };
 use crate::mission::physics::PlantKind;
+use crate::plan::Pace;
 use crate::rate::{
     ladder, standard_ratings, ClassRating, Rate, RateError, Rung, RungSummary, RungVerdict,
 };
@@ -104,10 +105,10 @@ pub fn parse_label(label: &str) -> Result<Vec<(FireClass, u32)>, String> {
 }
 
 /// The scenario's extinguisher and the powder it uses, with the powder's text (to edit,
-/// keeping its comments).
+/// keeping its comments), and how its laps are paced.
 fn scenario_powder(
     path: &Path,
-) -> Result<(crate::scenario::Extinguisher, Powder, String), CalibrateError> {
+) -> Result<(crate::scenario::Extinguisher, Powder, String, Pace), CalibrateError> {
     let scenario = Scenario::load(path).map_err(|e| CalibrateError::Refused(e.to_string()))?;
     if scenario.extinguisher.agent != crate::fire::AgentKind::Powder {
         return Err(CalibrateError::Refused(format!(
@@ -116,9 +117,15 @@ fn scenario_powder(
             scenario.extinguisher.agent
         )));
     }
+    let pace = scenario.stage1.pace;
     let ext = scenario.extinguisher;
     match &ext.powder {
-        None => Ok((ext.clone(), Powder::shipped(), SHIPPED_ABC.to_string())),
+        None => Ok((
+            ext.clone(),
+            Powder::shipped(),
+            SHIPPED_ABC.to_string(),
+            pace,
+        )),
         Some(given) => {
             let file = crate::scenario::resolve(path, given.get_ref());
             let text = std::fs::read_to_string(&file).map_err(|source| CalibrateError::Io {
@@ -127,7 +134,7 @@ fn scenario_powder(
             })?;
             let powder =
                 Powder::parse(&file, &text).map_err(|e| CalibrateError::Refused(e.to_string()))?;
-            Ok((ext.clone(), powder, text))
+            Ok((ext.clone(), powder, text, pace))
         }
     }
 }
@@ -135,7 +142,7 @@ fn scenario_powder(
 /// Runs the calibration. Nothing is written here; [`write_powder`] writes the result.
 pub fn calibrate(req: &Request, progress: &dyn Fn(&str)) -> Result<Fit, CalibrateError> {
     let label = parse_label(req.label).map_err(CalibrateError::Refused)?;
-    let (ext, mut powder, text) = scenario_powder(req.scenario)?;
+    let (ext, mut powder, text, pace) = scenario_powder(req.scenario)?;
     let scratch = tempfile::tempdir().map_err(|source| CalibrateError::Io {
         file: std::env::temp_dir(),
         source,
@@ -226,9 +233,17 @@ pub fn calibrate(req: &Request, progress: &dyn Fn(&str)) -> Result<Fit, Calibrat
             }
         };
         if low >= high {
+            // At fixed speeds every crib's lap leaves the same dose per square metre.
+            let hint = if class == FireClass::A && pace == Pace::Fixed {
+                "; the laps run at the scenario's fixed speeds, which leave every crib the same \
+                 dose per square metre: pace them to the discharge ([stage1] pace = \
+                 \"discharge\", as scenarios/unit_6kg.toml does)"
+            } else {
+                ""
+            };
             return Err(CalibrateError::Refused(format!(
                 "no dose earns exactly {}: {} falls only above {low:.4} kg/m² and {} stands \
-                 only below {high:.4} kg/m²",
+                 only below {high:.4} kg/m²{hint}",
                 name(rating),
                 next.map_or_else(String::new, name),
                 name(rating)

@@ -4,24 +4,34 @@
 
 mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::{repo_path, with_absolute_robot_paths};
 use firetwin::mission::physics::{MissionPlant, PlantKind};
 use firetwin::mission::{Mission, Quiet};
 
-/// `scenarios/unit_6kg.toml` (the rated 6 kg / 15 s unit, paced) on a crib of `rating`, with
-/// `extra` appended.
-fn unit_mission(rating: u32, extra: &str) -> Mission {
-    let text = std::fs::read_to_string(common::repo_path("scenarios/unit_6kg.toml"))
-        .unwrap()
-        .replace("rating = 27", &format!("rating = {rating}"))
-        .replace(
-            "\"../urdf/",
-            &format!("\"{}/urdf/", env!("CARGO_MANIFEST_DIR")),
-        )
-        + extra;
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join(format!("unit_{rating}a.toml"));
+/// `scenarios/unit_6kg.toml` (the rated 6 kg / 15 s unit, paced) with each `(from, to)`
+/// replaced, its robot paths made absolute, written into `dir`.
+fn unit_file(dir: &Path, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = with_absolute_robot_paths(
+        &std::fs::read_to_string(repo_path("scenarios/unit_6kg.toml")).unwrap(),
+    );
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from:?} not in the unit's scenario");
+        text = text.replace(from, to);
+    }
+    let file = dir.join("unit.toml");
     std::fs::write(&file, text).unwrap();
-    Mission::prepare(&file).unwrap_or_else(|e| panic!("{e}"))
+    file
+}
+
+/// The unit on a crib of `rating`, with `edits`.
+fn unit_mission(rating: u32, edits: &[(&str, &str)]) -> Mission {
+    let dir = tempfile::tempdir().unwrap();
+    let rating = format!("rating = {rating}");
+    let mut all = vec![("rating = 27", rating.as_str())];
+    all.extend_from_slice(edits);
+    Mission::prepare(&unit_file(dir.path(), &all)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn lap(m: &Mission) -> &firetwin::plan::Stage1Plan {
@@ -30,7 +40,7 @@ fn lap(m: &Mission) -> &firetwin::plan::Stage1Plan {
 
 #[test]
 fn a_paced_lap_spends_the_charge_from_the_first_pass_to_the_top_sprays_end() {
-    let m = unit_mission(13, "");
+    let m = unit_mission(13, &[]);
     let plan = lap(&m);
     let discharge = m.scenario.extinguisher.discharge_time_s.get();
     let top = m.scenario.spray.blend_s.get() + m.scenario.spray.top_spray_s.get();
@@ -66,18 +76,7 @@ fn a_paced_lap_spends_the_charge_from_the_first_pass_to_the_top_sprays_end() {
 
 #[test]
 fn at_the_scenarios_speeds_the_same_crib_leaves_agent_unused() {
-    let text = std::fs::read_to_string(common::repo_path("scenarios/unit_6kg.toml"))
-        .unwrap()
-        .replace("pace = \"discharge\"", "pace = \"fixed\"")
-        .replace("rating = 27", "rating = 13")
-        .replace(
-            "\"../urdf/",
-            &format!("\"{}/urdf/", env!("CARGO_MANIFEST_DIR")),
-        );
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("unit_13a_fixed.toml");
-    std::fs::write(&file, text).unwrap();
-    let m = Mission::prepare(&file).unwrap();
+    let m = unit_mission(13, &[("pace = \"discharge\"", "pace = \"fixed\"")]);
     assert_eq!(lap(&m).time_scale, 1.0);
     assert_eq!(lap(&m).paced_valve_s, None);
     let mut plant = MissionPlant::build(&m, PlantKind::Model).unwrap();
@@ -89,13 +88,15 @@ fn at_the_scenarios_speeds_the_same_crib_leaves_agent_unused() {
 #[test]
 fn a_lap_longer_than_the_discharge_keeps_the_scenarios_speeds() {
     // 34A's lap at 0.88 m/s outlasts the 15 s charge already: pacing never speeds a lap up.
-    let paced = unit_mission(34, "");
+    let paced = unit_mission(34, &[]);
     let plan = lap(&paced);
     assert_eq!(plan.time_scale, 1.0);
     assert_eq!(plan.paced_valve_s, None);
+    let sp = &paced.scenario.spray;
+    let top = sp.blend_s.get() + sp.top_spray_s.get();
     assert!(
         plan.k[4].t - plan.first_opening()
-            > paced.scenario.extinguisher.discharge_time_s.get() - 1.8
+            > paced.scenario.extinguisher.discharge_time_s.get() - top
     );
 }
 
@@ -114,16 +115,8 @@ fn pace_refuses_an_on_target_valve_and_a_discharge_shorter_than_the_top_spray() 
             "leaves no time for a lap",
         ),
     ] {
-        let text = std::fs::read_to_string(common::repo_path("scenarios/unit_6kg.toml"))
-            .unwrap()
-            .replace(edit.0, edit.1)
-            .replace(
-                "\"../urdf/",
-                &format!("\"{}/urdf/", env!("CARGO_MANIFEST_DIR")),
-            );
         let dir = tempfile::tempdir().unwrap();
-        let file = dir.path().join("unit.toml");
-        std::fs::write(&file, text).unwrap();
+        let file = unit_file(dir.path(), &[edit]);
         let out = common::firetwin(&["run", file.to_str().unwrap(), "--quiet"]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{stderr}");

@@ -171,6 +171,34 @@ fn calibrate_refuses_a_label_out_of_reach_and_writes_nothing() {
     assert!(!out_file.exists());
 }
 
+/// On the paper's fixed-speed lap (`scenarios/class_20a.toml`) 27A cannot be the label: 34A
+/// stands wherever 27A does (model-only plant, three trials a probe, every source varied; with
+/// nothing varied the lap's length alone fails 34A), and the refusal says why and what would
+/// make it fittable.
+#[test]
+fn calibrate_refuses_27a_on_a_fixed_speed_lap_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("powder.toml");
+    let out = firetwin(&[
+        "calibrate",
+        "scenarios/class_20a.toml",
+        "--label",
+        "27A",
+        "--trials",
+        "3",
+        "--plant",
+        "model",
+        "--quiet",
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no dose earns exactly 27A"), "{err}");
+    assert!(err.contains("pace = \"discharge\""), "{err}");
+    assert!(!out_file.exists());
+}
+
 /// A regression check on the calibration, not a validation: the shipped powder, on the unit it
 /// was fitted on (`scenarios/unit_6kg.toml`, Rapier plant, 3 trials, every source varied, as
 /// `[calibration]` records), earns its label at the boundary rungs by the standard's
