@@ -128,6 +128,28 @@ fn the_agents_fate_on_233b_sums_to_the_discharge_and_coverage_is_a_share() {
     assert!(r["agent"]["powder"]["standing"].is_string());
 }
 
+/// `firetwin calibrate SCENARIO --label LABEL --trials N --plant model --quiet --out OUT`, which
+/// must be refused (exit 2) without writing OUT: its error text.
+fn refused_calibration(scenario: &str, label: &str, trials: &str, out: &std::path::Path) -> String {
+    let run = firetwin(&[
+        "calibrate",
+        scenario,
+        "--label",
+        label,
+        "--trials",
+        trials,
+        "--plant",
+        "model",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(!out.exists(), "{err}");
+    err
+}
+
 #[test]
 fn calibrate_refuses_a_label_out_of_reach_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,24 +160,9 @@ fn calibrate_refuses_a_label_out_of_reach_and_writes_nothing() {
     let scenario = dir.path().join("one_kg.toml");
     std::fs::write(&scenario, text).unwrap();
     let out_file = dir.path().join("powder.toml");
-    let out = firetwin(&[
-        "calibrate",
-        scenario.to_str().unwrap(),
-        "--label",
-        "233B",
-        "--trials",
-        "1",
-        "--plant",
-        "model",
-        "--quiet",
-        "--out",
-        out_file.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let err = refused_calibration(scenario.to_str().unwrap(), "233B", "1", &out_file);
     assert!(err.contains("233B is out of reach"), "{err}");
     assert!(err.contains("lower bound"), "{err}");
-    assert!(!out_file.exists());
     // A label that is not a rung of the standard's ladder is refused before anything runs.
     let out = firetwin(&[
         "calibrate",
@@ -179,24 +186,9 @@ fn calibrate_refuses_a_label_out_of_reach_and_writes_nothing() {
 fn calibrate_refuses_27a_on_a_fixed_speed_lap_and_says_why() {
     let dir = tempfile::tempdir().unwrap();
     let out_file = dir.path().join("powder.toml");
-    let out = firetwin(&[
-        "calibrate",
-        "scenarios/class_20a.toml",
-        "--label",
-        "27A",
-        "--trials",
-        "3",
-        "--plant",
-        "model",
-        "--quiet",
-        "--out",
-        out_file.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let err = refused_calibration("scenarios/class_20a.toml", "27A", "3", &out_file);
     assert!(err.contains("no dose earns exactly 27A"), "{err}");
     assert!(err.contains("pace = \"discharge\""), "{err}");
-    assert!(!out_file.exists());
 }
 
 /// A regression check on the calibration, not a validation: the shipped powder, on the unit it
