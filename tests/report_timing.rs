@@ -40,18 +40,24 @@ fn every_k_of_the_shipped_20a_is_measured() {
     assert!((stage1 - (k5 - k1)).abs() < 1e-12, "{t}");
 }
 
-#[test]
-fn a_chassis_stopped_before_k3_reports_k3_and_later_as_not_reached() {
-    let dir = tempfile::tempdir().unwrap();
+/// The shipped 20A with a board across the +x end, where side 2 runs from K2 to K3 (the
+/// chassis drives +y along x ≈ 1.86 m there), clear of the crib (x within ±1.0 m), written
+/// into `dir`.
+fn blocked_before_k3(dir: &std::path::Path) -> std::path::PathBuf {
     let text = std::fs::read_to_string(repo_path("scenarios/class_20a.toml")).unwrap();
-    // A board across the +x end, where side 2 runs from K2 to K3 (the chassis drives +y
-    // along x ≈ 1.86 m there), clear of the crib (x within ±1.0 m).
     let text = format!(
         "{}\n[faults.obstacle]\ncenter_m = [1.86, 0.6, 0.3]\nhalf_extents_m = [0.8, 0.1, 0.3]\n",
         with_absolute_robot_paths(&text)
     );
-    let scenario = dir.path().join("blocked.toml");
+    let scenario = dir.join("blocked.toml");
     std::fs::write(&scenario, text).unwrap();
+    scenario
+}
+
+#[test]
+fn a_chassis_stopped_before_k3_reports_k3_and_later_as_not_reached() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = blocked_before_k3(dir.path());
     let r = report_of(&scenario);
     assert_eq!(r["verdict"], "fail", "{}", r["reason"]);
     let t = &r["timing_s"];
@@ -80,13 +86,7 @@ fn a_chassis_stopped_before_k3_reports_k3_and_later_as_not_reached() {
 #[test]
 fn the_model_only_plant_refuses_an_obstacle() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(repo_path("scenarios/class_20a.toml")).unwrap();
-    let text = format!(
-        "{}\n[faults.obstacle]\ncenter_m = [1.86, 0.6, 0.3]\nhalf_extents_m = [0.8, 0.1, 0.3]\n",
-        with_absolute_robot_paths(&text)
-    );
-    let scenario = dir.path().join("blocked.toml");
-    std::fs::write(&scenario, text).unwrap();
+    let scenario = blocked_before_k3(dir.path());
     let report = dir.path().join("r.json");
     let out = firetwin(&[
         "run",

@@ -87,16 +87,20 @@ pub struct Mission {
     pub draw: crate::scenario::Draw,
 }
 
-/// How long the top spray after a lap keeps the valve open past the last K: its blend from the
-/// carry pose (the paper's plan; the plans for time end their last return in its aim) and the
-/// spray itself.
-fn top_spray_segment_s(scenario: &Scenario) -> f64 {
-    let sp = &scenario.spray;
-    let blend_s = match scenario.stage1.plan {
+/// The top spray's blend into its aim after K5: from the carry pose in the paper's plan; none
+/// in the plans for time, whose last return ends in the aim.
+fn top_spray_blend_s(plan: PlanKind, sp: &crate::scenario::SprayConfig) -> f64 {
+    match plan {
         PlanKind::Paper => sp.blend_s.get(),
         PlanKind::Fast | PlanKind::Horseshoe => 0.0,
-    };
-    blend_s + sp.top_spray_s.get()
+    }
+}
+
+/// How long the top spray after a lap keeps the valve open past the last K: its blend and
+/// the spray itself.
+fn top_spray_segment_s(scenario: &Scenario) -> f64 {
+    let sp = &scenario.spray;
+    top_spray_blend_s(scenario.stage1.plan, sp) + sp.top_spray_s.get()
 }
 
 fn invalid(file: &Path, message: impl Into<String>) -> MissionError {
@@ -297,10 +301,11 @@ impl Mission {
         };
         // The fast plan begins the top spray during the last edge: its last return ends in
         // the aim (at K5), and the valve opens there.
-        let (stage1, q_from, blend_s) = match stage1.config.layout.plan {
+        let blend_s = top_spray_blend_s(stage1.config.layout.plan, sp);
+        let (stage1, q_from) = match stage1.config.layout.plan {
             PlanKind::Paper => {
                 let q_carry = stage1.q_carry;
-                (stage1, q_carry, sp.blend_s.get())
+                (stage1, q_carry)
             }
             PlanKind::Fast | PlanKind::Horseshoe => {
                 let plan =
@@ -310,7 +315,7 @@ impl Mission {
                             file: file.to_path_buf(),
                             source,
                         })?;
-                (plan, top.q, 0.0)
+                (plan, top.q)
             }
         };
         let top = AimedSpray::new(
